@@ -1,0 +1,297 @@
+"""Locally weighted regression (LWR) for task-specific generalization of DMP parameters.
+
+The seed's formulation (Atkeson, Moore & Schaal 1997, "Locally weighted learning"; used for
+DMP generalization by Ude, Gams, Asfour & Morimoto 2010, "Task-specific generalization of
+discrete and periodic dynamic movement primitives", IEEE T-RO 26(5)): for a query x_q, with the
+library inputs as rows of X extended by a bias column, X_b = [X 1],
+
+    w_k    = exp(-1/2 (x_k - x_q)^T D (x_k - x_q))            (Gaussian weight, metric D)
+    beta_q = (X_b^T W X_b)^-1 X_b^T W y,    W = diag(w_k)
+    y_q    = [x_q^T 1] beta_q.
+
+What this module adds to the seed, and why:
+
+* **Ridge on the slopes, not on the bias.**  With few demonstrations (n <= d + 1, or all weight
+  on fewer than d + 1 of them) X_b^T W X_b is singular.  We solve
+
+      beta_q = (X_b^T W X_b + lambda R)^-1 X_b^T W y,   R = diag(s_1^2, ..., s_d^2, 0),
+
+  where s_j is the spread (standard deviation) of input j, so that lambda is dimensionless: it
+  is the weight of a pseudo-observation (at unit kernel weight, in standardized units) that
+  pulls each slope to zero.  A constant input (s_j = 0) gets R_jj = 1: its slope is not
+  identifiable from the data, and any positive penalty sets it to exactly 0.  The bias is not
+  penalized, so a query far from every demonstration falls back to the kernel-weighted mean
+  instead of to zero.  lambda = 0 is the seed's formula exactly.
+* **Underflow.**  The weights are computed as exp(l_k - m) with l_k the log-weight and
+  m = max_k l_k, and the penalty is scaled by exp(-m) (capped at exp(700)).  Both sides of the
+  normal equations are multiplied by the same factor exp(-m), so beta_q is unchanged
+  mathematically, but a query far from the library no longer makes every weight 0.
+* **Equivalent kernel.**  The prediction is linear in y:  y_q = l(x_q)^T Y  with
+  l(x_q) = W X_b (X_b^T W X_b + lambda R)^-1 [x_q; 1].  Many queries and many outputs are then
+  one batched solve and one matrix product (``smoother``).
+* **Bandwidth by leave-one-out.**  D = M / h^2 with the base metric M = diag(1/s_j^2) (or one the
+  caller gives) and the bandwidth h chosen from a grid (h = inf is D = 0: global ridge-linear
+  regression) by the leave-one-out error.  LOO for demonstration i means: the query is x_i and
+  demonstration i is removed from the local fit (its own weight, which is the largest,
+  w_ii = 1, is set to 0); the others keep their weights w_k(x_i) and the penalty is unchanged.
+  Setting one weight of a weighted least-squares problem to zero is a rank-one update, so
+  (Sherman-Morrison) the held-out residual is the in-sample residual over (1 - H_ii), with
+  H_ii = l_i(x_i) the diagonal of the smoother matrix:
+
+      y_i - y_hat_{-i}(x_i) = (y_i - y_hat(x_i)) / (1 - H_ii).
+
+  Where H_ii > 1 - 1e-8 (all kernel weight on the point itself; the closed form divides by
+  ~0) the point is refitted explicitly without itself.  The LOO error is the mean over
+  demonstrations of the squared residual summed over outputs, each output divided by its
+  spread (so that DMP weights, goals in metres and durations in seconds count alike; constant
+  outputs count zero).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+#: Default bandwidth grid, in units of the input spread (D = M / h^2); inf = global linear.
+DEFAULT_BANDWIDTHS: tuple[float, ...] = (*np.geomspace(0.1, 10.0, 25).tolist(), np.inf)
+
+_EXP_CAP = 700.0  # exp(700) ~ 1e304: largest penalty scale before overflow
+
+
+def _spread(A: np.ndarray) -> np.ndarray:
+    """Per-column standard deviation, 0 for constant columns."""
+    s = A.std(axis=0)
+    return np.where(s > 1e-12 * np.maximum(1.0, np.abs(A).max(axis=0)), s, 0.0)
+
+
+def _as_2d(a: Any, name: str) -> np.ndarray:
+    a = np.asarray(a, dtype=float)
+    if a.ndim == 1:
+        a = a[:, None]
+    if a.ndim != 2:
+        raise ValueError(f"{name} must be 1-D or 2-D, got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} contains NaN or inf")
+    return a
+
+
+class LWR:
+    """Locally weighted (ridge) regression with a Gaussian kernel and LOO-chosen bandwidth.
+
+    Parameters
+    ----------
+    bandwidth : float or "loo"
+        h in D = M / h^2 (``np.inf`` for global linear regression), or ``"loo"`` to choose it
+        from ``bandwidths`` by leave-one-out error.
+    regularization : float or sequence of float
+        lambda of the slope ridge (dimensionless, see module docstring); a sequence is searched
+        jointly with the bandwidth by leave-one-out error.
+    metric : ndarray, shape (d, d), optional
+        Base metric M.  Default diag(1 / s_j^2), s_j the spread of input j (0 for constant
+        inputs, which then do not affect the weights).
+    bandwidths : sequence of float
+        Grid for ``bandwidth="loo"``.
+
+    Attributes (after ``fit``)
+    --------------------------
+    metric_ : ndarray (d, d)       the metric D = M / h^2 actually used
+    bandwidth_ : float             the chosen h
+    regularization_ : float        the chosen lambda
+    loo_error_ : float             standardized LOO mean squared error at the chosen values
+    """
+
+    def __init__(
+        self,
+        bandwidth: float | str = "loo",
+        regularization: float | Sequence[float] = 1e-3,
+        metric: np.ndarray | None = None,
+        bandwidths: Sequence[float] = DEFAULT_BANDWIDTHS,
+    ) -> None:
+        if isinstance(bandwidth, str) and bandwidth != "loo":
+            raise ValueError(f"bandwidth must be a positive number or 'loo', not {bandwidth!r}")
+        if not isinstance(bandwidth, str) and not bandwidth > 0:
+            raise ValueError(f"bandwidth must be positive, got {bandwidth}")
+        regs = np.atleast_1d(np.asarray(regularization, dtype=float))
+        if regs.size == 0 or np.any(~np.isfinite(regs)) or np.any(regs < 0):
+            raise ValueError("regularization must be finite and >= 0")
+        bws = np.asarray(bandwidths, dtype=float)
+        if bws.size == 0 or np.any(~(bws > 0)):
+            raise ValueError("bandwidths must be positive")
+        self.bandwidth = bandwidth
+        self.regularization = regularization
+        self.metric = None if metric is None else np.asarray(metric, dtype=float)
+        self.bandwidths = bws
+
+    # ------------------------------------------------------------------ fitting
+    def fit(self, X: np.ndarray, Y: np.ndarray) -> LWR:
+        """Store the library (X, Y) and choose bandwidth / regularization.
+
+        Parameters
+        ----------
+        X : ndarray, shape (n, d) or (n,)
+            Task parameters of the n demonstrations.
+        Y : ndarray, shape (n, p) or (n,)
+            What is predicted (e.g. a whole DMP parameter vector per demonstration).
+        """
+        X = _as_2d(X, "X")
+        Y = _as_2d(Y, "Y")
+        if X.shape[0] != Y.shape[0]:
+            raise ValueError(f"X has {X.shape[0]} rows but Y has {Y.shape[0]}")
+        if X.shape[0] < 1:
+            raise ValueError("need at least one demonstration")
+        d = X.shape[1]
+        self.X_, self.Y_ = X, Y
+        self.scale_ = _spread(X)
+        self.penalty_ = np.append(np.where(self.scale_ > 0, self.scale_**2, 1.0), 0.0)
+        if self.metric is None:
+            inv = np.zeros(d)
+            nz = self.scale_ > 0
+            inv[nz] = 1.0 / self.scale_[nz] ** 2
+            base = np.diag(inv)
+        else:
+            base = self.metric
+            if base.shape != (d, d) or not np.allclose(base, base.T):
+                raise ValueError(f"metric must be a symmetric ({d}, {d}) matrix")
+            if np.linalg.eigvalsh(base).min() < -1e-12 * max(1.0, np.abs(base).max()):
+                raise ValueError("metric must be positive semi-definite")
+        self.base_metric_ = base
+        self.output_scale_ = _spread(Y)
+        regs = np.atleast_1d(np.asarray(self.regularization, dtype=float))
+        bws = self.bandwidths if self.bandwidth == "loo" else np.array([float(self.bandwidth)])
+        best = None
+        for lam in regs:
+            for h in bws:
+                D = base * 0.0 if np.isinf(h) else base / h**2
+                err = self._loo(D, float(lam))
+                if best is None or err < best[0] - 1e-12 * abs(best[0]):
+                    best = (err, float(h), float(lam), D)
+        self.loo_error_, self.bandwidth_, self.regularization_, self.metric_ = best
+        return self
+
+    # ------------------------------------------------------------------ core
+    def _kernel(self, Xq: np.ndarray, D: np.ndarray, lam: float, exclude_self: bool = False
+                ) -> np.ndarray:
+        """Equivalent kernel L (m, n): prediction = L @ Y.  See module docstring."""
+        X = self.X_
+        n = X.shape[0]
+        diff = X[None, :, :] - Xq[:, None, :]                       # (m, n, d)
+        logw = -0.5 * np.sum((diff @ D) * diff, axis=2)
+        if exclude_self:
+            np.fill_diagonal(logw, -np.inf)
+        m = logw.max(axis=1, keepdims=True)                          # (m, 1)
+        w = np.exp(logw - m)
+        Xb = np.concatenate([X, np.ones((n, 1))], axis=1)            # (n, d+1)
+        A = np.matmul((w[:, :, None] * Xb).transpose(0, 2, 1), Xb)   # X_b^T W X_b
+        A = A + (lam * np.exp(np.minimum(-m, _EXP_CAP)))[:, :, None] * np.diag(self.penalty_)
+        qb = np.concatenate([Xq, np.ones((Xq.shape[0], 1))], axis=1)
+        z = _solve(A, qb)                                            # A^-1 [x_q; 1]
+        return w * (z @ Xb.T)                                        # (m, n)
+
+    def _loo(self, D: np.ndarray, lam: float) -> float:
+        resid = self._loo_residuals(D, lam)
+        sc = self.output_scale_
+        nz = sc > 0
+        if not nz.any():
+            return 0.0
+        return float(np.mean(np.sum((resid[:, nz] / sc[nz]) ** 2, axis=1)))
+
+    def _loo_residuals(self, D: np.ndarray, lam: float) -> np.ndarray:
+        """y_i - y_hat_{-i}(x_i) for every demonstration, closed form where it is defined."""
+        X, Y = self.X_, self.Y_
+        n = X.shape[0]
+        if n < 2:
+            return np.zeros_like(Y)
+        L = self._kernel(X, D, lam)
+        H = np.diag(L).copy()
+        resid = Y - L @ Y
+        bad = H > 1.0 - 1e-8
+        ok = ~bad
+        resid[ok] /= (1.0 - H[ok])[:, None]
+        if bad.any():
+            Lx = self._kernel(X, D, lam, exclude_self=True)
+            resid[bad] = Y[bad] - Lx[bad] @ Y
+        return resid
+
+    # ------------------------------------------------------------------ public API
+    def _check_fitted(self) -> None:
+        if not hasattr(self, "metric_"):
+            raise ValueError("LWR is not fitted: call fit(X, Y) first")
+
+    def _queries(self, Xq: np.ndarray) -> tuple[np.ndarray, bool]:
+        self._check_fitted()
+        a = np.asarray(Xq, dtype=float)
+        d = self.X_.shape[1]
+        single = a.ndim == 1 and (d > 1 or a.size == 1) and a.size == d
+        a = a.reshape(1, d) if single else _as_2d(a, "Xq")
+        if a.shape[1] != d:
+            raise ValueError(f"queries have {a.shape[1]} columns, the library has {d}")
+        return a, single
+
+    def smoother(self, Xq: np.ndarray) -> np.ndarray:
+        """Equivalent kernel L, shape (m, n): ``predict(Xq) == smoother(Xq) @ Y``."""
+        q, _ = self._queries(Xq)
+        return self._kernel(q, self.metric_, self.regularization_)
+
+    def predict(self, Xq: np.ndarray) -> np.ndarray:
+        """Predictions [x_q^T 1] beta_q for one query (d,) -> (p,) or many (m, d) -> (m, p)."""
+        q, single = self._queries(Xq)
+        out = self._kernel(q, self.metric_, self.regularization_) @ self.Y_
+        return out[0] if single else out
+
+    def loo_error(self) -> float:
+        """Standardized leave-one-out mean squared error at the chosen bandwidth."""
+        self._check_fitted()
+        return float(self.loo_error_)
+
+    def loo_predictions(self) -> np.ndarray:
+        """y_hat_{-i}(x_i), shape (n, p): each demonstration predicted without itself."""
+        self._check_fitted()
+        return self.Y_ - self._loo_residuals(self.metric_, self.regularization_)
+
+    def get_params(self) -> dict[str, Any]:
+        """Everything ``from_params`` needs to predict bit-identically (numpy arrays, floats)."""
+        self._check_fitted()
+        return {
+            "X": self.X_.copy(), "Y": self.Y_.copy(), "metric": self.metric_.copy(),
+            "base_metric": self.base_metric_.copy(), "bandwidth": self.bandwidth_,
+            "regularization": self.regularization_, "input_scale": self.scale_.copy(),
+            "penalty": self.penalty_.copy(),
+            "output_scale": self.output_scale_.copy(), "loo_error": self.loo_error_,
+        }
+
+    @classmethod
+    def from_params(cls, params: dict[str, Any]) -> LWR:
+        """Rebuild a fitted LWR from ``get_params()`` (no refitting)."""
+        try:
+            X = _as_2d(params["X"], "X")
+            Y = _as_2d(params["Y"], "Y")
+            d = X.shape[1]
+            obj = cls(bandwidth=float(params["bandwidth"]),
+                      regularization=float(params["regularization"]))
+            obj.X_, obj.Y_ = X, Y
+            obj.metric_ = np.asarray(params["metric"], dtype=float).reshape(d, d)
+            obj.base_metric_ = np.asarray(params["base_metric"], dtype=float).reshape(d, d)
+            obj.scale_ = np.asarray(params["input_scale"], dtype=float).reshape(d)
+            obj.penalty_ = np.asarray(params["penalty"], dtype=float).reshape(d + 1)
+            obj.output_scale_ = np.asarray(params["output_scale"], dtype=float).reshape(-1)
+            obj.bandwidth_ = float(params["bandwidth"])
+            obj.regularization_ = float(params["regularization"])
+            obj.loo_error_ = float(params["loo_error"])
+        except KeyError as e:
+            raise ValueError(f"LWR parameters lack {e.args[0]!r}") from None
+        if X.shape[0] != Y.shape[0] or obj.output_scale_.size != Y.shape[1]:
+            raise ValueError("LWR parameters have inconsistent shapes")
+        return obj
+
+
+def _solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Batched solve A z = b, (m, k, k) and (m, k); least squares for a singular A."""
+    try:
+        return np.linalg.solve(A, b[:, :, None])[:, :, 0]
+    except np.linalg.LinAlgError:
+        out = np.empty_like(b)
+        for i in range(A.shape[0]):
+            out[i] = np.linalg.lstsq(A[i], b[i], rcond=None)[0]
+        return out
