@@ -1,0 +1,1 @@
+"""Conversions between in-memory stage objects and the topics of a log."""

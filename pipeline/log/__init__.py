@@ -1,0 +1,28 @@
+"""The MCAP log layer: the one place that knows MCAP and CDR (DESIGN.md, "Stages, files and topics").
+
+- :class:`LogWriter` writes an output log atomically, in log-time order, with the
+  ``imitate.provenance`` Metadata record; bulk writers for poses, joint states, scalars and /tf.
+- :class:`LogReader` reads any ``ros2``-profile MCAP by topic and time range; bulk readers return
+  numpy arrays; truncated or corrupt files become one-line :class:`~stages.errors.InputError`.
+"""
+
+from pipeline.log._reader import (
+    JointStateSeries,
+    LogReader,
+    Message,
+    PoseSeries,
+    TopicInfo,
+    stamp_ns,
+)
+from pipeline.log._writer import LogWriter, seconds_to_ns
+
+__all__ = [
+    "JointStateSeries",
+    "LogReader",
+    "LogWriter",
+    "Message",
+    "PoseSeries",
+    "TopicInfo",
+    "seconds_to_ns",
+    "stamp_ns",
+]

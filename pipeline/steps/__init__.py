@@ -1,0 +1,84 @@
+"""Steps: a stage's core wired to its input and output logs.
+
+Each stage has a module ``pipeline/steps/<stage>.py`` with ``STAGE``, ``DEFAULTS`` (every parameter
+and its default, JSON types only), optionally ``FILE_PARAMS`` (names of parameters that name
+input files: they are hashed into the provenance and stored by file name only), and
+``run(inputs, output, params, provenance) -> summary line``. :func:`run_step` is the one way in,
+used by the CLI commands and the runner alike.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from types import ModuleType
+from typing import Any
+
+from pipeline.provenance import Provenance
+from stages.errors import InputError, NotImplementedStage
+
+#: every stage DESIGN.md names, in pipeline order
+STAGES = ("ingest", "mirror", "fit", "generalize", "simulate", "evaluate")
+
+
+def step_module(stage: str) -> ModuleType:
+    """The step module of ``stage``; NotImplementedStage when it has not landed."""
+    if stage not in STAGES:
+        raise InputError(None, f"unknown stage {stage!r} (stages: {', '.join(STAGES)})")
+    try:
+        return importlib.import_module(f"pipeline.steps.{stage}")
+    except ModuleNotFoundError as exc:
+        if exc.name == f"pipeline.steps.{stage}":
+            raise NotImplementedStage(stage) from None
+        raise
+
+
+def normalize_params(stage: str, params: Mapping[str, Any]) -> dict[str, Any]:
+    """Defaults filled in; unknown parameters rejected."""
+    mod = step_module(stage)
+    defaults: dict[str, Any] = dict(getattr(mod, "DEFAULTS", {}))
+    unknown = sorted(set(params) - set(defaults))
+    if unknown:
+        raise InputError(None, f"{stage}: unknown parameter(s) {', '.join(unknown)} "
+                               f"(known: {', '.join(sorted(defaults)) or 'none'})")
+    out = {**defaults, **{k: v for k, v in params.items() if v is not None}}
+    check = getattr(mod, "check_params", None)
+    if check is not None:
+        out = check(out)
+    return out
+
+
+def provenance_for(
+    stage: str, inputs: Sequence[str | os.PathLike[str]], params: Mapping[str, Any]
+) -> tuple[Provenance, dict[str, Any]]:
+    """The provenance of running ``stage`` on ``inputs`` with ``params`` (normalized here).
+
+    Returns the provenance and the normalized parameters (file parameters as given, for ``run``).
+    """
+    mod = step_module(stage)
+    full = normalize_params(stage, params)
+    files = list(inputs)
+    recorded = dict(full)
+    for key in getattr(mod, "FILE_PARAMS", ()):
+        value = full.get(key)
+        if isinstance(value, str) and value and Path(value).is_file():
+            files.append(value)
+            recorded[key] = Path(value).name
+    for f in files:
+        if not Path(f).is_file():
+            raise InputError(os.fspath(f), "no such file")
+    return Provenance.for_files(stage, recorded, files), full
+
+
+def run_step(
+    stage: str,
+    inputs: Sequence[str | os.PathLike[str]],
+    output: str | os.PathLike[str],
+    params: Mapping[str, Any] | None = None,
+) -> str:
+    """Run ``stage`` on ``inputs`` into ``output``; returns the stage's summary line."""
+    prov, full = provenance_for(stage, inputs, params or {})
+    mod = step_module(stage)
+    return mod.run([Path(p) for p in inputs], Path(output), full, prov)
