@@ -1,0 +1,91 @@
+"""Derivatives of demonstrations: local polynomial regression, robust to noise, any sample times.
+
+At every sample a polynomial of degree ``order`` is fitted by least squares to the ``window``
+nearest samples (a Savitzky-Golay filter generalized to non-uniform times; Savitzky & Golay 1964,
+Schafer 2011 "What is a Savitzky-Golay filter?"), and the value and first two derivatives of the
+fitted polynomial at the sample are returned. For a polynomial signal of degree <= ``order`` the
+result is exact; for noise of standard deviation sigma on uniform samples the k-th derivative's
+noise is about ``sigma / (window dt)^k`` (a wider window trades bias for noise). Near the ends the
+window is shifted inward (same size), so the ends are estimated from one-sided data.
+
+Everything is vectorized: all windows are solved at once as a batch of small normal equations
+(time offsets scaled to [-1, 1] first, so they stay well conditioned).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def local_polynomial(
+    t: np.ndarray, Y: np.ndarray, window: int = 7, order: int = 3, n_derivatives: int = 2
+) -> list[np.ndarray]:
+    """Smoothed value and derivatives of ``Y`` at the sample times ``t``.
+
+    Parameters
+    ----------
+    t : ndarray, shape (T,)
+        Strictly increasing sample times (need not be uniform).
+    Y : ndarray, shape (T, ...)
+        Samples; any trailing shape.
+    window : int
+        Samples per local fit (odd, > order). Clipped to T.
+    order : int
+        Polynomial degree (>= n_derivatives).
+    n_derivatives : int
+        How many derivatives to return.
+
+    Returns
+    -------
+    list of ndarray
+        ``[Y_smooth, dY/dt, d2Y/dt2, ...]``, each shaped like ``Y``.
+    """
+    t = np.asarray(t, dtype=float)
+    Y = np.asarray(Y, dtype=float)
+    n = t.size
+    if Y.shape[0] != n:
+        raise ValueError(f"Y has {Y.shape[0]} samples, t has {n}")
+    if n < 2:
+        raise ValueError("need at least 2 samples to differentiate")
+    if n > 1 and not np.all(np.diff(t) > 0):
+        raise ValueError("t must be strictly increasing")
+    window = int(min(window, n))
+    order = int(min(order, window - 1))
+    if order < n_derivatives:
+        raise ValueError(f"order {order} too low for {n_derivatives} derivatives (window {window})")
+    half = window // 2
+    start = np.clip(np.arange(n) - half, 0, n - window)
+    idx = start[:, None] + np.arange(window)  # (T, W)
+    dt = t[idx] - t[:, None]  # offsets from the evaluation point
+    scale = np.abs(dt).max(axis=1)  # (T,)
+    u = dt / scale[:, None]
+    V = u[:, :, None] ** np.arange(order + 1)  # (T, W, order+1)
+    G = np.einsum("twi,twj->tij", V, V)
+    Yw = Y[idx].reshape(n, window, -1)  # (T, W, m)
+    rhs = np.einsum("twi,twm->tim", V, Yw)
+    coef = np.linalg.solve(G, rhs)  # (T, order+1, m)
+    out = []
+    fact = 1.0
+    for k in range(n_derivatives + 1):
+        if k > 0:
+            fact *= k
+        d = coef[:, k, :] * fact / scale[:, None] ** k
+        out.append(d.reshape(Y.shape))
+    return out
+
+
+def derivatives(
+    t: np.ndarray, Y: np.ndarray, window: int = 7, order: int = 3
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(Y_smooth, Yd, Ydd)`` by :func:`local_polynomial` (see there)."""
+    y, yd, ydd = local_polynomial(t, Y, window=window, order=order, n_derivatives=2)
+    return y, yd, ydd
+
+
+def is_uniform(t: np.ndarray, rtol: float = 1e-9) -> bool:
+    """True when the sample times are evenly spaced to relative tolerance ``rtol``."""
+    t = np.asarray(t, dtype=float)
+    if t.size < 3:
+        return True
+    d = np.diff(t)
+    return bool(np.abs(d - (t[-1] - t[0]) / (t.size - 1)).max() <= rtol * (t[-1] - t[0]))
