@@ -147,7 +147,9 @@ class Demonstration:
                 return self.slice(s.start, s.end, segments=[s])
         raise KeyError(label)
 
-    def slice(self, start: float, end: float, segments: list[Segment] | None = None) -> Demonstration:
+    def slice(
+        self, start: float, end: float, segments: list[Segment] | None = None
+    ) -> Demonstration:
         """Samples with ``start <= t <= end``; channels cut the same way."""
         t = np.asarray(self.t)
         keep = (t >= start - 1e-12) & (t <= end + 1e-12)

@@ -1,14 +1,12 @@
 """A :class:`~stages.demonstration.Demonstration` as the ``/demo/*`` topics of DESIGN.md, and back.
 
-| topic | type | when |
-|---|---|---|
-| ``/demo/pose`` | geometry_msgs/msg/PoseStamped (frame ``capture`` or ``body``) | a pose |
-| ``/demo/joints`` | sensor_msgs/msg/JointState (rad) | joint angles |
-| ``/demo/aperture`` | imitate_msgs/msg/ScalarStamped (m) | fingers tracked |
-| ``/demo/object/pose`` | PoseStamped, or geometry_msgs/msg/PointStamped without orientation | an object |
-| ``/demo/markers`` | visualization_msgs/msg/MarkerArray, one SPHERE per marker (``ns`` = name) | markers |
-| ``/demo/segments`` | imitate_msgs/msg/SegmentArray, once, stamped at the recording start | always |
-| ``/tf`` | tf2_msgs/msg/TFMessage: frame -> hand (and -> object) | a pose |
+- ``/demo/pose``: geometry_msgs/msg/PoseStamped (frame ``capture`` or ``body``)
+- ``/demo/joints``: sensor_msgs/msg/JointState (rad), when joint angles are known
+- ``/demo/aperture``: imitate_msgs/msg/ScalarStamped (m), when fingers are tracked
+- ``/demo/object/pose``: PoseStamped, or geometry_msgs/msg/PointStamped without orientation
+- ``/demo/markers``: visualization_msgs/msg/MarkerArray, one SPHERE per marker (``ns`` = name)
+- ``/demo/segments``: imitate_msgs/msg/SegmentArray, once, stamped at the recording start
+- ``/tf``: tf2_msgs/msg/TFMessage: frame -> hand (and frame -> object)
 
 log_time = recording start + sample time (ns). ``arm`` and ``info`` travel in the provenance
 record's ``info`` (keys ``arm`` and ``demo``).
@@ -111,7 +109,9 @@ def write_demo(log: LogWriter, demo: Demonstration, prefix: str = "/demo") -> No
                  child_frame_id=demo.child_frame_id)
 
 
-def _write_points(log: LogWriter, topic: str, t_ns: np.ndarray, xyz: np.ndarray, frame: str) -> None:
+def _write_points(
+    log: LogWriter, topic: str, t_ns: np.ndarray, xyz: np.ndarray, frame: str
+) -> None:
     layout = _point_layout(frame)
     sec, nsec = np.divmod(t_ns, 1_000_000_000)
     xyz = np.asarray(xyz, dtype=float)
@@ -149,7 +149,8 @@ def read_demo(reader: LogReader, prefix: str = "/demo") -> Demonstration:
         for m in reader.messages(seg_topic):
             start_ns = time_ns(m.msg.header.stamp)
             segments = [
-                Segment(s.label, (time_ns(s.start) - start_ns) / 1e9, (time_ns(s.end) - start_ns) / 1e9)
+                Segment(s.label, (time_ns(s.start) - start_ns) / 1e9,
+                        (time_ns(s.end) - start_ns) / 1e9)
                 for s in m.msg.segments
             ]
             break
@@ -187,7 +188,8 @@ def read_demo(reader: LogReader, prefix: str = "/demo") -> Demonstration:
     info = prov.info if prov is not None else {}
     fields["arm"] = info.get("arm")
     fields["info"] = dict(info.get("demo") or {})
-    fields["source"] = info.get("source") or (prov.inputs[0]["name"] if prov and prov.inputs else "")
+    first_input = prov.inputs[0]["name"] if prov and prov.inputs else ""
+    fields["source"] = info.get("source") or first_input
     fields["child_frame_id"] = info.get("child_frame_id") or "hand"
     t = (t_ns - start_ns) / 1e9
     try:

@@ -1,4 +1,4 @@
-"""The MCAP log layer: the one place that knows MCAP and CDR (DESIGN.md, "Stages, files and topics").
+"""The MCAP log layer: the one place that knows MCAP and CDR (DESIGN.md, "Stages, files, topics").
 
 - :class:`LogWriter` writes an output log atomically, in log-time order, with the
   ``imitate.provenance`` Metadata record; bulk writers for poses, joint states, scalars and /tf.

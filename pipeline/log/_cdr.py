@@ -73,7 +73,9 @@ class FixedLayout:
         self.dtype = np.dtype(
             {
                 "names": [lf.path for lf in self._leaves],
-                "formats": [lf.fmt if lf.count == 0 else (lf.fmt, (lf.count,)) for lf in self._leaves],
+                "formats": [
+                    lf.fmt if lf.count == 0 else (lf.fmt, (lf.count,)) for lf in self._leaves
+                ],
                 "offsets": [lf.offset for lf in self._leaves],
                 "itemsize": self.size,
             }

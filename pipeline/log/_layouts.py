@@ -55,7 +55,9 @@ def tf_layout(frames: tuple[tuple[str, str], ...]) -> FixedLayout:
         TS(
             header=header(0, parent),
             child_frame_id=child,
-            transform=Tr(translation=V(x=0.0, y=0.0, z=0.0), rotation=Q(x=0.0, y=0.0, z=0.0, w=1.0)),
+            transform=Tr(
+                translation=V(x=0.0, y=0.0, z=0.0), rotation=Q(x=0.0, y=0.0, z=0.0, w=1.0)
+            ),
         )
         for parent, child in frames
     ]
