@@ -1,0 +1,234 @@
+"""ROS 1 bags, ROS 2 bags (sqlite3 or mcap storage) and MCAP files, via ``rosbags``.
+
+The hand pose comes from one of
+
+- a topic of ``geometry_msgs/PoseStamped``, ``geometry_msgs/TransformStamped``,
+  ``geometry_msgs/PoseWithCovarianceStamped`` or ``nav_msgs/Odometry`` (``body`` = topic name),
+- a frame in ``tf2_msgs/TFMessage`` topics (``/tf``, ``/tf_static``): ``body`` = the transform's
+  ``child_frame_id``; the pose is the transform from its parent frame as recorded (chains of
+  frames are not composed).
+
+Sample times are the message header stamps (the log time where a stamp is zero), sorted; ``t``
+counts from the first stamp and ``start_time_ns`` is that stamp. ROS lengths are metres (REP 103).
+
+``rosbags.highlevel.AnyReader`` reads all of these: a ``.bag`` file is ROS 1, anything else
+ROS 2 (a bag directory with ``metadata.yaml``, or a single ``.db3`` / ``.mcap`` file). A file whose
+suffix does not match its content (``#ROSBAG V2.0``, ``\\x89MCAP0``, ``SQLite format 3``) is read
+through a symbolic link with the right suffix in a temporary folder.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from stages.errors import InputError
+from stages.ingest._raw import PoseRecording
+
+__all__ = ["read_bag", "sniff_bag"]
+
+_MAGIC = {b"#ROSBAG V2.0": ".bag", b"\x89MCAP0\r\n": ".mcap", b"SQLite format 3\x00": ".db3"}
+_POSE_TYPES = {
+    "geometry_msgs/msg/PoseStamped": "pose",
+    "geometry_msgs/msg/TransformStamped": "transform",
+    "geometry_msgs/msg/PoseWithCovarianceStamped": "pose.pose",
+    "nav_msgs/msg/Odometry": "pose.pose",
+}
+_TF_TYPE = "tf2_msgs/msg/TFMessage"
+
+
+def sniff_bag(head: bytes) -> bool:
+    """True when ``head`` starts like a ROS 1 bag, an MCAP file, a ROS 2 sqlite3 bag or a ROS 2
+    bag's ``metadata.yaml``."""
+    return any(head.startswith(m) for m in _MAGIC) or head.lstrip().startswith(
+        b"rosbag2_bagfile_information"
+    )
+
+
+def _suffix_for(path: Path) -> str | None:
+    """The suffix that rosbags needs for this file's content (None for a directory)."""
+    if path.is_dir():
+        return None
+    with open(path, "rb") as f:
+        head = f.read(16)
+    for magic, suffix in _MAGIC.items():
+        if head.startswith(magic):
+            return suffix
+    return ""
+
+
+def _stamp_ns(stamp: object) -> int:
+    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)  # type: ignore[attr-defined]
+
+
+def _pose_of(msg: object, kind: str) -> tuple[int, str, list[float]]:
+    header = msg.header  # type: ignore[attr-defined]
+    if kind == "transform":
+        tr = msg.transform  # type: ignore[attr-defined]
+        p, q = tr.translation, tr.rotation
+    else:
+        pose = msg.pose if kind == "pose" else msg.pose.pose  # type: ignore[attr-defined]
+        p, q = pose.position, pose.orientation
+    return _stamp_ns(header.stamp), header.frame_id, [p.x, p.y, p.z, q.x, q.y, q.z, q.w]
+
+
+def _collect(reader: object, body: str | None, shown: str) -> tuple[list, dict]:
+    """Samples (stamp_ns, log_ns, values) for ``body`` and facts about where they came from."""
+    topics = {c.topic: c.msgtype for c in reader.connections}  # type: ignore[attr-defined]
+    pose_topics = sorted(t for t, m in topics.items() if m in _POSE_TYPES)
+    tf_topics = sorted(t for t, m in topics.items() if m == _TF_TYPE)
+    if body is None:
+        if len(pose_topics) == 1 and not tf_topics:
+            body = pose_topics[0]
+        else:
+            raise InputError(shown, f"say which pose with --body; {_available(reader, topics)}")
+    samples: list[tuple[int, int, list[float]]] = []
+    facts: dict = {"body": body}
+    if body in topics:
+        kind = _POSE_TYPES.get(topics[body])
+        if kind is None:
+            raise InputError(
+                shown,
+                f"topic {body!r} is {topics[body]}, not a pose; {_available(reader, topics)}",
+            )
+        conns = [c for c in reader.connections if c.topic == body]  # type: ignore[attr-defined]
+        frames = set()
+        for con, log_ns, raw in reader.messages(connections=conns):  # type: ignore[attr-defined]
+            stamp, frame, values = _pose_of(reader.deserialize(raw, con.msgtype), kind)  # type: ignore[attr-defined]
+            frames.add(frame)
+            samples.append((stamp, log_ns, values))
+        facts.update(source="topic", msgtype=topics[body], frame_id=sorted(frames))
+        return samples, facts
+    child = body.lstrip("/")
+    conns = [c for c in reader.connections if c.topic in tf_topics]  # type: ignore[attr-defined]
+    parents = set()
+    for con, log_ns, raw in reader.messages(connections=conns):  # type: ignore[attr-defined]
+        for tf in reader.deserialize(raw, con.msgtype).transforms:  # type: ignore[attr-defined]
+            if tf.child_frame_id.lstrip("/") == child:
+                stamp, frame, values = _pose_of(tf, "transform")
+                parents.add(frame)
+                samples.append((stamp, log_ns, values))
+    if not samples:
+        raise InputError(shown, f"no topic or tf frame {body!r}; {_available(reader, topics)}")
+    if len(parents) > 1:
+        raise InputError(shown, f"tf frame {child!r} has several parents: {sorted(parents)}")
+    facts.update(source="tf", msgtype=_TF_TYPE, frame_id=sorted(parents))
+    return samples, facts
+
+
+def _available(reader: object, topics: dict[str, str]) -> str:
+    """'topics: /a (type), ...; tf frames: ...' for error messages."""
+    listed = ", ".join(f"{t} ({m.replace('/msg/', '/')})" for t, m in sorted(topics.items()))
+    frames: set[str] = set()
+    tf = [c for c in reader.connections if c.msgtype == _TF_TYPE]  # type: ignore[attr-defined]
+    if tf:
+        for con, _, raw in reader.messages(connections=tf):  # type: ignore[attr-defined]
+            for t in reader.deserialize(raw, con.msgtype).transforms:  # type: ignore[attr-defined]
+                frames.add(t.child_frame_id)
+            if len(frames) > 50:
+                break
+    out = f"topics: {listed or 'none'}"
+    if frames:
+        out += f"; tf frames: {', '.join(sorted(frames))}"
+    return out
+
+
+def read_bag(path: str | os.PathLike[str], body: str | None = None) -> PoseRecording:
+    """Read a pose trajectory from a ROS 1 / ROS 2 bag or an MCAP file.
+
+    Parameters
+    ----------
+    path : str or PathLike
+        A ``.bag`` file, a ROS 2 bag directory (or its ``metadata.yaml``), a ``.db3`` or an
+        ``.mcap`` file.
+    body : str, optional
+        A pose topic (``/hand/pose``) or a tf child frame (``hand``). None: the only pose topic.
+
+    Returns
+    -------
+    PoseRecording
+        Metres, quaternions (x, y, z, w); ``info`` names the topic / tf parent frame.
+
+    Raises
+    ------
+    InputError
+        Not a readable bag / MCAP, no such topic or frame (the message lists those that exist),
+        or repeated stamps.
+    """
+    from rosbags.highlevel import AnyReader
+    from rosbags.typesys import Stores, get_typestore
+
+    shown = os.fspath(path)
+    p = Path(path)
+    if p.name == "metadata.yaml":
+        p = p.parent
+    if not p.exists():
+        raise InputError(shown, "no such file or directory")
+    try:
+        suffix = _suffix_for(p)
+    except OSError as err:
+        raise InputError(shown, f"cannot read: {err.strerror or err}") from None
+    if suffix == "":
+        raise InputError(shown, "not a ROS bag or MCAP file (unknown content)")
+    if p.is_dir() and not (p / "metadata.yaml").exists():
+        raise InputError(shown, "a directory without metadata.yaml is not a ROS 2 bag")
+    with tempfile.TemporaryDirectory(prefix="imitate-bag-") as tmp:
+        target = p
+        if suffix is not None and p.suffix != suffix:
+            target = Path(tmp) / f"input{suffix}"
+            target.symlink_to(p.resolve())
+        store = Stores.ROS1_NOETIC if suffix == ".bag" else Stores.ROS2_HUMBLE
+        try:
+            with AnyReader([target], default_typestore=get_typestore(store)) as reader:
+                samples, facts = _collect(reader, body, shown)
+        except InputError:
+            raise
+        except Exception as err:  # a damaged file can fail anywhere inside rosbags
+            detail = " ".join(str(err).split()) or type(err).__name__
+            detail = detail.replace(str(target), shown).replace(tmp, "")
+            raise InputError(shown, f"cannot read as a ROS bag / MCAP: {detail[:200]}") from None
+    if not samples:
+        raise InputError(shown, f"topic {facts['body']!r} has no messages")
+    stamps = np.array([s if s > 0 else log for s, log, _ in samples], dtype=np.int64)
+    values = np.array([v for _, _, v in samples], dtype=float)
+    order = np.argsort(stamps, kind="stable")
+    stamps, values = stamps[order], values[order]
+    warnings: list[str] = []
+    if (order != np.arange(order.size)).any():
+        warnings.append("messages were not in stamp order: sorted by header stamp")
+    dup = np.diff(stamps) == 0
+    if dup.any():
+        same = np.all(values[1:][dup] == values[:-1][dup])
+        if not same:
+            k = int(np.argmax(dup))
+            raise InputError(
+                shown, f"{facts['body']}: two different poses with the stamp {stamps[k + 1]} ns"
+            )
+        keep = np.concatenate([[True], ~dup])
+        stamps, values = stamps[keep], values[keep]
+        warnings.append(f"dropped {int(dup.sum())} repeated messages (same stamp and pose)")
+    if not np.isfinite(values).all():
+        raise InputError(shown, f"{facts['body']}: non-finite pose values")
+    q = values[:, 3:]
+    norm = np.linalg.norm(q, axis=1)
+    if (norm < 1e-6).any():
+        raise InputError(shown, f"{facts['body']}: a zero quaternion (orientation not set?)")
+    if (np.abs(norm - 1) > 1e-3).any():
+        warnings.append("quaternions were not unit length: normalised")
+    t = (stamps - stamps[0]) / 1e9
+    rate = (len(t) - 1) / t[-1] if len(t) > 1 and t[-1] > 0 else None
+    return PoseRecording(
+        path=shown,
+        t=t,
+        position=values[:, :3],
+        orientation=q / norm[:, None],
+        units="m",
+        units_source="header",
+        rate=rate,
+        start_time_ns=int(stamps[0]),
+        warnings=warnings,
+        info={"format": "bag", **facts},
+    )

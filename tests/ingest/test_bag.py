@@ -1,0 +1,227 @@
+"""ROS 1 / ROS 2 bags and MCAP files written with rosbags' own writers, read back."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+from rosbags.rosbag1 import Writer as Writer1
+from rosbags.rosbag2 import StoragePlugin
+from rosbags.rosbag2 import Writer as Writer2
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+from scipy.spatial.transform import Rotation
+
+from stages.errors import InputError
+from stages.ingest._bag import read_bag, sniff_bag
+
+N = 40
+T0_NS = 1_700_000_000_123_456_789
+DT_NS = 10_000_000
+TS1 = get_typestore(Stores.ROS1_NOETIC)
+TS2 = get_typestore(Stores.ROS2_HUMBLE)
+for _ts in (TS1, TS2):  # tf2_msgs is not in rosbags' stores: register it as ROS defines it
+    _ts.register(
+        get_types_from_msg("geometry_msgs/TransformStamped[] transforms", "tf2_msgs/msg/TFMessage")
+    )
+
+
+def _truth(seed: int) -> tuple[np.ndarray, np.ndarray]:
+    rng = np.random.default_rng(seed)
+    return rng.normal(size=(N, 3)), Rotation.random(N, random_state=seed).as_quat()
+
+
+def _header(ts, stamp_ns: int, frame: str):
+    H = ts.types["std_msgs/msg/Header"]
+    T = ts.types["builtin_interfaces/msg/Time"]
+    extra = {"seq": 0} if "seq" in H.__dataclass_fields__ else {}
+    return H(**extra, stamp=T(sec=stamp_ns // 10**9, nanosec=stamp_ns % 10**9), frame_id=frame)
+
+
+def _pose_stamped(ts, stamp, p, q):
+    g = ts.types
+    pose = g["geometry_msgs/msg/Pose"](
+        position=g["geometry_msgs/msg/Point"](x=p[0], y=p[1], z=p[2]),
+        orientation=g["geometry_msgs/msg/Quaternion"](x=q[0], y=q[1], z=q[2], w=q[3]),
+    )
+    return g["geometry_msgs/msg/PoseStamped"](header=_header(ts, stamp, "world"), pose=pose)
+
+
+def _transform(ts, stamp, parent, child, p, q):
+    g = ts.types
+    tr = g["geometry_msgs/msg/Transform"](
+        translation=g["geometry_msgs/msg/Vector3"](x=p[0], y=p[1], z=p[2]),
+        rotation=g["geometry_msgs/msg/Quaternion"](x=q[0], y=q[1], z=q[2], w=q[3]),
+    )
+    return g["geometry_msgs/msg/TransformStamped"](
+        header=_header(ts, stamp, parent), child_frame_id=child, transform=tr
+    )
+
+
+def _messages(ts):
+    """(topic, msgtype, log_ns, msg) for a pose topic, a TransformStamped topic and /tf."""
+    P, Q = _truth(1)
+    P2, Q2 = _truth(2)
+    out = []
+    for k in range(N):
+        stamp = T0_NS + k * DT_NS
+        log = stamp + 3_000_000  # arrives 3 ms after the stamp
+        out.append(
+            (
+                "/hand/pose",
+                "geometry_msgs/msg/PoseStamped",
+                log,
+                _pose_stamped(ts, stamp, P[k], Q[k]),
+            )
+        )
+        out.append(
+            (
+                "/hand/transform",
+                "geometry_msgs/msg/TransformStamped",
+                log,
+                _transform(ts, stamp, "world", "hand", P2[k], Q2[k]),
+            )
+        )
+        tfm = ts.types["tf2_msgs/msg/TFMessage"](
+            transforms=[
+                _transform(ts, stamp, "world", "elbow", P2[k] + 1, Q2[k]),
+                _transform(ts, stamp, "world", "hand", P[k], Q[k]),
+            ]
+        )
+        out.append(("/tf", "tf2_msgs/msg/TFMessage", log, tfm))
+    return out
+
+
+def _write_ros1(path: Path) -> Path:
+    with Writer1(path) as w:
+        conns = {}
+        for topic, msgtype, log, msg in _messages(TS1):
+            if topic not in conns:
+                conns[topic] = w.add_connection(topic, msgtype, typestore=TS1)
+            w.write(conns[topic], log, TS1.serialize_ros1(msg, msgtype))
+    return path
+
+
+def _write_ros2(path: Path, plugin: StoragePlugin) -> Path:
+    with Writer2(path, version=9, storage_plugin=plugin) as w:
+        conns = {}
+        for topic, msgtype, log, msg in _messages(TS2):
+            if topic not in conns:
+                conns[topic] = w.add_connection(topic, msgtype, typestore=TS2)
+            w.write(conns[topic], log, TS2.serialize_cdr(msg, msgtype))
+    return path
+
+
+@pytest.fixture(scope="module")
+def bags(tmp_path_factory) -> dict[str, Path]:
+    d = tmp_path_factory.mktemp("bags")
+    out = {
+        "ros1": _write_ros1(d / "demo.bag"),
+        "ros2_sqlite3": _write_ros2(d / "demo_sqlite", StoragePlugin.SQLITE3),
+        "ros2_mcap": _write_ros2(d / "demo_mcap", StoragePlugin.MCAP),
+    }
+    mcap = next((d / "demo_mcap").glob("*.mcap"))
+    out["mcap_file"] = Path(shutil.copy(mcap, d / "alone.mcap"))
+    out["mcap_odd_suffix"] = Path(shutil.copy(mcap, d / "alone.log"))
+    out["db3_file"] = next((d / "demo_sqlite").glob("*.db3"))
+    out["ros1_odd_suffix"] = Path(shutil.copy(d / "demo.bag", d / "renamed.dat"))
+    return out
+
+
+KINDS = [
+    "ros1",
+    "ros2_sqlite3",
+    "ros2_mcap",
+    "mcap_file",
+    "mcap_odd_suffix",
+    "db3_file",
+    "ros1_odd_suffix",
+]
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_pose_topic(bags, kind):
+    P, Q = _truth(1)
+    rec = read_bag(bags[kind], body="/hand/pose")
+    # CDR / ROS 1 serialisation stores float64 as is: exact
+    np.testing.assert_array_equal(rec.position, P)
+    np.testing.assert_allclose(rec.orientation, Q, atol=1e-15)
+    assert rec.start_time_ns == T0_NS  # header stamp, not the (3 ms later) log time
+    np.testing.assert_allclose(rec.t, np.arange(N) * DT_NS / 1e9, atol=1e-12)
+    assert rec.rate == pytest.approx(100.0)
+    assert rec.info["frame_id"] == ["world"] and rec.units == "m"
+
+
+@pytest.mark.parametrize("kind", ["ros1", "ros2_mcap", "mcap_file"])
+def test_transform_topic_and_tf_frame(bags, kind):
+    P, Q = _truth(1)
+    P2, _ = _truth(2)
+    rec = read_bag(bags[kind], body="/hand/transform")
+    np.testing.assert_array_equal(rec.position, P2)
+    tf = read_bag(bags[kind], body="hand")
+    np.testing.assert_array_equal(tf.position, P)
+    np.testing.assert_allclose(tf.orientation, Q, atol=1e-15)
+    assert tf.info["source"] == "tf" and tf.info["frame_id"] == ["world"]
+    elbow = read_bag(bags[kind], body="/elbow")
+    np.testing.assert_array_equal(elbow.position, P2 + 1)
+
+
+def test_missing_topic_names_what_exists(bags):
+    with pytest.raises(InputError) as e:
+        read_bag(bags["ros2_mcap"], body="/wrist")
+    line = e.value.line()
+    assert "/wrist" in line and "/hand/pose" in line and "elbow" in line and "hand" in line
+    assert "\n" not in line
+    with pytest.raises(InputError, match="--body"):
+        read_bag(bags["ros1"])  # several pose topics: ambiguous
+    with pytest.raises(InputError, match="not a pose"):
+        read_bag(bags["ros1"], body="/tf")
+
+
+def test_unordered_and_duplicate_stamps(tmp_path):
+    P, Q = _truth(3)
+    path = tmp_path / "order.bag"
+    with Writer1(path) as w:
+        c = w.add_connection("/p", "geometry_msgs/msg/PoseStamped", typestore=TS1)
+        for k in [0, 2, 1, 3, 3]:
+            msg = _pose_stamped(TS1, T0_NS + k * DT_NS, P[k], Q[k])
+            w.write(c, T0_NS + 1, TS1.serialize_ros1(msg, "geometry_msgs/msg/PoseStamped"))
+    rec = read_bag(path)
+    np.testing.assert_array_equal(rec.position, P[:4])
+    assert len(rec.warnings) == 2
+
+    def write(path, items):
+        with Writer1(path) as w:
+            c = w.add_connection("/p", "geometry_msgs/msg/PoseStamped", typestore=TS1)
+            for stamp_k, pose_k in items:
+                msg = _pose_stamped(TS1, T0_NS + stamp_k * DT_NS, P[pose_k], Q[pose_k])
+                w.write(c, T0_NS + 1, TS1.serialize_ros1(msg, "geometry_msgs/msg/PoseStamped"))
+        return path
+
+    # the same message twice (same stamp, same pose): dropped with a warning
+    path2 = write(tmp_path / "dup.bag", [(0, 0), (1, 1), (1, 1)])
+    # two different poses with one stamp: an error
+    path3 = write(tmp_path / "dup2.bag", [(0, 0), (1, 1), (1, 2)])
+    assert read_bag(path2).t.size == 2
+    with pytest.raises(InputError, match="stamp"):
+        read_bag(path3)
+
+
+def test_sniff(bags, data_dir):
+    for kind in ("ros1", "mcap_file", "db3_file", "mcap_odd_suffix"):
+        assert sniff_bag(bags[kind].read_bytes()[:64]), kind
+    assert sniff_bag((bags["ros2_mcap"] / "metadata.yaml").read_bytes()[:64])
+    assert not sniff_bag((data_dir / "ue_adl" / "ADL001DR1.csv").read_bytes()[:64])
+    assert not sniff_bag(b"HIERARCHY\nROOT Hips")
+
+
+def test_not_a_bag(tmp_path, data_dir):
+    with pytest.raises(InputError, match="not a ROS bag"):
+        read_bag(data_dir / "cmu_bvh" / "01_01.bvh")
+    empty_dir = tmp_path / "nothing"
+    empty_dir.mkdir()
+    with pytest.raises(InputError, match=r"metadata\.yaml"):
+        read_bag(empty_dir)
+    with pytest.raises(InputError, match="no such file"):
+        read_bag(tmp_path / "absent.bag")
