@@ -1,0 +1,63 @@
+"""Predictors of a DMP parameter row from a task parameter: LWR and the three baselines.
+
+All act on the matrix P of :mod:`stages.generalize._library`, where the position goal is stored
+relative to the task position when the task has one.  Then
+
+* ``nearest`` -- the nearest demonstration's parameters with the DMP's own goal change: its goal
+  offset from the object is kept, i.e. g = g_nn + (x_q - x_nn) (the goal moves with the task
+  parameter), everything else (weights, duration, orientation goal) as demonstrated;
+* ``mean`` -- the mean of the library's parameters (mean weights, mean duration) with the goal
+  change: g = x_q + mean_k (g_k - x_k);
+* ``linear`` -- global linear regression of every parameter on the task parameter (the LWR with
+  D = 0, slope ridge chosen by leave-one-out);
+* ``lwr`` -- locally weighted regression (:class:`dmp._lwr.LWR`), bandwidth and ridge chosen by
+  leave-one-out.
+
+Distances for ``nearest`` use the same standardized metric as the LWR, diag(1 / s_j^2).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from dmp._lwr import LWR
+
+METHODS = ("lwr", "nearest", "mean", "linear")
+#: ridge grid searched by leave-one-out (dimensionless, see dmp._lwr)
+REGULARIZATION_GRID = (1e-6, 1e-4, 1e-2, 1.0)
+
+
+class Predictor:
+    """``fit(X, P)`` then ``predict(Xq)`` -> rows of P; ``method`` one of :data:`METHODS`."""
+
+    def __init__(self, method: str = "lwr", regularization: Any = REGULARIZATION_GRID,
+                 bandwidth: Any = "loo") -> None:
+        if method not in METHODS:
+            raise ValueError(f"method must be one of {METHODS}, not {method!r}")
+        self.method = method
+        self.regularization = regularization
+        self.bandwidth = bandwidth
+
+    def fit(self, X: np.ndarray, P: np.ndarray) -> Predictor:
+        X = np.asarray(X, float)
+        P = np.asarray(P, float)
+        if X.ndim != 2 or P.ndim != 2 or X.shape[0] != P.shape[0]:
+            raise ValueError(f"X {X.shape} and P {P.shape} must be (n, d) and (n, p)")
+        self.X_, self.P_ = X, P
+        s = X.std(axis=0)
+        self.inv_scale_ = np.where(s > 0, 1.0 / np.where(s > 0, s, 1.0), 0.0)
+        if self.method in ("lwr", "linear"):
+            bw = np.inf if self.method == "linear" else self.bandwidth
+            self.lwr_ = LWR(bandwidth=bw, regularization=self.regularization).fit(X, P)
+        return self
+
+    def predict(self, Xq: np.ndarray) -> np.ndarray:
+        Xq = np.atleast_2d(np.asarray(Xq, float))
+        if self.method in ("lwr", "linear"):
+            return self.lwr_.predict(Xq)
+        if self.method == "mean":
+            return np.repeat(self.P_.mean(axis=0, keepdims=True), Xq.shape[0], axis=0)
+        d = (((self.X_[None] - Xq[:, None]) * self.inv_scale_) ** 2).sum(axis=2)
+        return self.P_[np.argmin(d, axis=1)]

@@ -1,0 +1,149 @@
+"""Generalization model: task parameter -> DMP parameters of one segment, and back to a DMP.
+
+Task-specific generalization (Ude, Gams, Asfour & Morimoto 2010): a library of n demonstrations
+of one segment, each with its task parameter x_k and its fitted DMP parameters theta_k
+(``get_params()``), gives the mapping x -> theta by locally weighted regression; a query x_q
+gives a new DMP, which is rolled out from the query's own start pose.
+
+What is predicted: every numeric parameter that varies across the library (weights of every
+DOF, goal -- relative to the task position when the task has one --, duration, start velocity,
+orientation goal as a rotation vector); constants (gains, basis) are copied.  The start
+(``y0``; for a Cartesian DMP the start position and orientation) is not predicted: it is set
+from the query.
+
+Parameter dicts may be nested (a Cartesian DMP holding a position and an orientation part):
+keys are joined with ``/`` for the regression and split again afterwards.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from stages.generalize._library import Layout, flatten, unflatten
+from stages.generalize._methods import Predictor
+
+SEP = "/"
+
+
+def flat_dict(p: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    """{"a": {"b": 1}} -> {"a/b": 1}."""
+    out: dict[str, Any] = {}
+    for k, v in p.items():
+        if isinstance(v, dict):
+            out.update(flat_dict(v, f"{prefix}{k}{SEP}"))
+        else:
+            out[f"{prefix}{k}"] = v
+    return out
+
+
+def nest_dict(p: dict[str, Any]) -> dict[str, Any]:
+    """Inverse of :func:`flat_dict`."""
+    out: dict[str, Any] = {}
+    for k, v in p.items():
+        node = out
+        *head, last = k.split(SEP)
+        for h in head:
+            node = node.setdefault(h, {})
+        node[last] = v
+    return out
+
+
+@dataclass(frozen=True)
+class Roles:
+    """Which (flat) parameter keys play which role."""
+
+    start: tuple[str, ...] = ()            # replaced by the query's start, not predicted
+    start_orientation: str | None = None   # a start quaternion (set from the query)
+    goal_position: str | None = None       # 3-D goal in the task's frame (goal change)
+    quaternions: tuple[str, ...] = ()      # unit quaternions (x, y, z, w)
+
+
+def roles_for(params: dict[str, Any]) -> Roles:
+    """Roles of the keys of a ``DMP`` or ``CartesianDMP`` parameter dict (flat keys)."""
+    flat = flat_dict(params)
+    quats = tuple(k for k, v in flat.items() if _looks_quaternion(k, v))
+    starts = [k for k in flat if k.split(SEP)[-1] in ("y0", "start", "start_position", "p0")]
+    start_q = next((k for k in quats if k.split(SEP)[-1] in ("q0", "start_orientation",
+                                                             "start_quaternion")), None)
+    goal = None
+    for k in ("goal", "goal_position", f"position{SEP}goal", "g"):
+        if k in flat and np.shape(flat[k]) == (3,):
+            goal = k
+            break
+    return Roles(start=tuple(starts), start_orientation=start_q, goal_position=goal,
+                 quaternions=quats)
+
+
+def _looks_quaternion(key: str, value: Any) -> bool:
+    last = key.split(SEP)[-1]
+    return np.shape(value) == (4,) and any(s in last for s in ("q", "orientation", "quat"))
+
+
+@dataclass
+class Generalizer:
+    """Task parameter -> DMP parameter dict for one segment (see module docstring).
+
+    Parameters
+    ----------
+    method : {"lwr", "nearest", "mean", "linear"}
+    task_slice : slice or None
+        Columns of the task parameter that are a position the goal moves with.
+    """
+
+    method: str = "lwr"
+    task_slice: slice | None = None
+    regularization: Any = None
+    layout_: Layout | None = field(default=None, repr=False)
+    predictor_: Predictor | None = field(default=None, repr=False)
+    roles_: Roles | None = None
+    X_: np.ndarray | None = field(default=None, repr=False)
+
+    def fit(self, X: np.ndarray, params: list[dict[str, Any]]) -> Generalizer:
+        """Learn from task parameters X (n, d) and the n demonstrations' ``get_params()``."""
+        X = np.asarray(X, float)
+        if X.ndim == 1:
+            X = X[:, None]
+        if X.shape[0] != len(params):
+            raise ValueError(f"{X.shape[0]} task parameters for {len(params)} demonstrations")
+        flats = [flat_dict(p) for p in params]
+        roles = roles_for(params[0])
+        # the start is the query's: drop it from what is regressed
+        drop = set(roles.start) | ({roles.start_orientation} - {None})
+        trimmed = [{k: v for k, v in f.items() if k not in drop} for f in flats]
+        tp = X[:, self.task_slice] if self.task_slice is not None else None
+        goal = roles.goal_position if tp is not None else None
+        P, layout = flatten(trimmed, quaternion_keys=roles.quaternions, goal_key=goal,
+                            task_positions=tp)
+        kw = {} if self.regularization is None else {"regularization": self.regularization}
+        self.predictor_ = Predictor(self.method, **kw).fit(X, P)
+        self.layout_, self.roles_, self.X_ = layout, roles, X
+        self.reference_ = flats[0]
+        return self
+
+    def predict_row(self, Xq: np.ndarray) -> np.ndarray:
+        """Predicted rows of P, (m, p)."""
+        return self.predictor_.predict(np.atleast_2d(np.asarray(Xq, float)))
+
+    def predict(self, xq: np.ndarray, start: dict[str, Any] | None = None) -> dict[str, Any]:
+        """The DMP parameter dict for one query (nested like the library's).
+
+        Parameters
+        ----------
+        xq : ndarray (d,)
+            Task parameter of the query.
+        start : dict, optional
+            Flat key -> value for the start entries (``Roles.start`` / ``start_orientation``),
+            e.g. ``{"y0": p0}``; default the first demonstration's.
+        """
+        xq = np.asarray(xq, float).reshape(-1)
+        row = self.predict_row(xq)[0]
+        tp = xq[self.task_slice] if self.task_slice is not None else None
+        out = unflatten(row, self.layout_, task_position=tp)
+        for k in self.roles_.start + ((self.roles_.start_orientation,)
+                                      if self.roles_.start_orientation else ()):
+            v = self.reference_[k] if start is None or k not in start else start[k]
+            out[k] = np.array(v, dtype=float, copy=True)
+        return nest_dict(out)
