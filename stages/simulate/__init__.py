@@ -1,0 +1,48 @@
+"""simulate: learned Cartesian primitives executed on a simulated Kinova Jaco arm-hand (MuJoCo).
+
+``simulate(primitives, scene_params, control_params) -> SimResult``: the reach primitive brings
+the gripper from its initial pose to a side grasp on the bottle, the hand closes, the transport
+primitive lifts the bottle; joint references from differential IK (``_ik``), executed by
+computed-torque control (``_control``). ``run_grid`` runs a grid of bottle positions.
+"""
+
+from stages.simulate._control import Gains, JointController
+from stages.simulate._grid import GridResult, run_grid
+from stages.simulate._ik import ArmKinematics, IKResult, solve, track
+from stages.simulate._mapping import Primitive, grasp_pose, side_grasp_rotation
+from stages.simulate._scene import (
+    ARM_JOINTS,
+    FINGER_JOINTS,
+    HOME_Q,
+    MAX_TORQUE,
+    MAX_VELOCITY,
+    Scene,
+    SceneParams,
+    build_scene,
+)
+from stages.simulate._simulate import ControlParams, SimResult, simulate
+
+__all__ = [
+    "ARM_JOINTS",
+    "FINGER_JOINTS",
+    "HOME_Q",
+    "MAX_TORQUE",
+    "MAX_VELOCITY",
+    "ArmKinematics",
+    "ControlParams",
+    "Gains",
+    "GridResult",
+    "IKResult",
+    "JointController",
+    "Primitive",
+    "Scene",
+    "SceneParams",
+    "SimResult",
+    "build_scene",
+    "grasp_pose",
+    "run_grid",
+    "side_grasp_rotation",
+    "simulate",
+    "solve",
+    "track",
+]

@@ -1,0 +1,91 @@
+"""Joint-space control of the arm: computed torque (default) or velocity servo.
+
+Computed torque (inverse-dynamics control; Craig, "Introduction to Robotics", ch. 10;
+Siciliano et al., "Robotics", sec. 8.5.2)::
+
+    tau = M(q) (qdd_ref + Kp (q_ref - q) + Kd (qd_ref - qd)) + b(q, qd)
+
+``M(q)`` is the arm block of MuJoCo's joint-space inertia (``mujoco.mj_fullM``; it includes the
+actuator armature of the kinova model), ``b = qfrc_bias`` the Coriolis, centrifugal and gravity
+forces. With an exact model the closed loop is ``ed + Kd ed + Kp e = 0`` per joint: critically
+damped for ``Kd = 2 sqrt(Kp)``. What the model leaves out — joint dry friction (``frictionloss``
+2 / 1 N m in the kinova model), the bottle's weight in the hand, finger coupling — acts as a
+disturbance ``d`` with static error ``e = M^-1 d / Kp``; at ``Kp = 900 s^-2`` and ``M ~ 5 kg m^2``
+that is ~0.5 mrad, ~0.3 mm at the tool. ``tau`` is clipped to the peak torques and sent to the
+``motor`` actuators of the scene (gear 1), so it is the generalized force the plant receives.
+
+The torque is computed between ``mj_step1`` (positions, velocities, ``M`` and ``b`` at the current
+state) and ``mj_step2`` (actuation, acceleration, noslip, integration), so it uses ``M(q)`` of the
+state it acts on, not of the previous step.
+
+Velocity mode (the kinova entity's own actuators, ``kv = 500``): ``u = qd_ref + Kv (q_ref - q)``,
+clipped to the joint speed limits; the applied torque is MuJoCo's ``actuator_force``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from stages.simulate._scene import MAX_TORQUE, MAX_VELOCITY, Scene
+
+
+@dataclass(frozen=True)
+class Gains:
+    """Controller gains.
+
+    Attributes
+    ----------
+    kp : 1/s^2, position gain of the computed-torque law (natural frequency sqrt(kp)).
+    kd : 1/s, velocity gain (2 sqrt(kp): critically damped).
+    kv : 1/s, position gain of the velocity mode.
+    """
+
+    kp: float = 900.0
+    kd: float = 60.0
+    kv: float = 10.0
+
+
+class JointController:
+    """Holds the scratch buffers and applies one control step to the arm's actuators."""
+
+    def __init__(self, scene: Scene, mode: str = "torque", gains: Gains | None = None) -> None:
+        if mode not in ("torque", "velocity"):
+            raise ValueError(f"control mode must be 'torque' or 'velocity', not {mode!r}")
+        if mode != scene.params.control:
+            raise ValueError(f"scene was built for {scene.params.control!r} control, not {mode!r}")
+        self.scene = scene
+        self.mode = mode
+        self.gains = gains or Gains()
+        self._M = np.zeros((scene.model.nv, scene.model.nv))
+        self._ix = np.ix_(scene.arm_dof, scene.arm_dof)
+
+    def apply(self, q_ref: np.ndarray, qd_ref: np.ndarray, qdd_ref: np.ndarray) -> None:
+        """Set the arm's ``ctrl`` for the current state (call between mj_step1 and mj_step2)."""
+        s, d, g = self.scene, self.scene.data, self.gains
+        q = d.qpos[s.arm_qpos]
+        qd = d.qvel[s.arm_dof]
+        if self.mode == "torque":
+            mujoco.mj_fullM(s.model, d, self._M)
+            a = qdd_ref + g.kp * (q_ref - q) + g.kd * (qd_ref - qd)
+            tau = self._M[self._ix] @ a + d.qfrc_bias[s.arm_dof]
+            d.ctrl[s.arm_act] = np.clip(tau, -MAX_TORQUE, MAX_TORQUE)
+        else:
+            u = qd_ref + g.kv * (q_ref - q)
+            d.ctrl[s.arm_act] = np.clip(u, -MAX_VELOCITY, MAX_VELOCITY)
+
+    def applied_torque(self) -> np.ndarray:
+        """The generalized force the arm's actuators apply (N m), after the last ``mj_step2``."""
+        return self.scene.data.actuator_force[self.scene.arm_act].copy()
+
+
+def step(scene: Scene, controller: JointController, q_ref: np.ndarray, qd_ref: np.ndarray,
+         qdd_ref: np.ndarray, finger_ctrl: float) -> None:
+    """Advance the simulation one time step with the arm tracking the reference."""
+    m, d = scene.model, scene.data
+    mujoco.mj_step1(m, d)
+    controller.apply(q_ref, qd_ref, qdd_ref)
+    d.ctrl[scene.finger_act] = finger_ctrl
+    mujoco.mj_step2(m, d)

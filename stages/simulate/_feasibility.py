@@ -1,0 +1,59 @@
+"""Check before executing that the grasp and the lift are reachable within the joint limits.
+
+A bottle out of reach must be a clear exit-2 error (``InputError``), not a flailing arm: the
+grasp pose and the raised pose are solved by IK (``_ik.solve``, from the home posture and then
+from the grasp solution, the branch the differential IK will follow) before any simulation step.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from stages.errors import InputError
+from stages.simulate._ik import ArmKinematics, solve
+from stages.simulate._scene import SceneParams
+
+# The table top spans x in [-0.25, 0.95], y in [-0.7, 0.7] (see _scene.py).
+TABLE_X = (-0.25, 0.95)
+TABLE_Y = (-0.7, 0.7)
+
+
+@dataclass
+class Feasibility:
+    """Joint solutions at the grasp and lift poses."""
+
+    q_grasp: np.ndarray
+    q_lift: np.ndarray
+
+
+def check(kin: ArmKinematics, scene: SceneParams, grasp: tuple[np.ndarray, np.ndarray],
+          lift: tuple[np.ndarray, np.ndarray], tol_position: float = 1e-3,
+          tol_rotation: float = np.deg2rad(1.0)) -> Feasibility:
+    """IK at the grasp and the lift goals from the home posture.
+
+    Raises
+    ------
+    InputError
+        When the bottle is not on the table or either pose is out of the arm's reach.
+    """
+    x, y = scene.bottle_xy
+    where = f"bottle at ({x:.3f}, {y:.3f}) m"
+    if not (TABLE_X[0] < x < TABLE_X[1] and TABLE_Y[0] < y < TABLE_Y[1]):
+        raise InputError(None, f"{where} is not on the table (x in {TABLE_X}, y in {TABLE_Y})")
+    if np.hypot(x, y) < 0.15:
+        raise InputError(None, f"{where} is inside the robot's base")
+    q_home = np.asarray(scene.home_q, dtype=float)
+    g = solve(kin, grasp[0], grasp[1], q_home, tol_position, tol_rotation)
+    if not g.converged:
+        raise InputError(None, (
+            f"{where} is out of reach of the Jaco: the side grasp at "
+            f"{np.round(grasp[0], 3).tolist()} m misses by {g.position_error * 1e3:.0f} mm, "
+            f"{np.rad2deg(g.rotation_error):.0f} deg within the joint limits"))
+    lft = solve(kin, lift[0], lift[1], g.q, tol_position, tol_rotation)
+    if not lft.converged:
+        raise InputError(None, (
+            f"{where}: the lift to {np.round(lift[0], 3).tolist()} m is out of reach "
+            f"(misses by {lft.position_error * 1e3:.0f} mm within the joint limits)"))
+    return Feasibility(g.q, lft.q)

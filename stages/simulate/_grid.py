@@ -1,0 +1,57 @@
+"""Success rate over a grid of bottle positions.
+
+``run_grid(primitives_for, xs, ys)`` simulates one episode per bottle position; the caller gives
+the primitives for each position (e.g. DMPs generalized by LWR to that task parameter, or one
+DMP whose goal the mapping changes). An unreachable position counts as a failure with its reason.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from stages.errors import InputError
+from stages.simulate._mapping import Primitive
+from stages.simulate._scene import SceneParams
+from stages.simulate._simulate import ControlParams, simulate
+
+
+@dataclass
+class GridResult:
+    """One row per bottle position: (x, y), success, metrics or the reason it was refused."""
+
+    positions: list[tuple[float, float]]
+    success: list[bool]
+    metrics: list[dict[str, float]] = field(default_factory=list)
+    errors: list[str] = field(default_factory=list)
+
+    @property
+    def success_rate(self) -> float:
+        """Fraction of positions grasped, lifted and held."""
+        return float(np.mean(self.success)) if self.success else 0.0
+
+
+def run_grid(primitives_for: Callable[[tuple[float, float]],
+                                      Mapping[str, Primitive] | Sequence[Primitive]],
+             xs: Sequence[float], ys: Sequence[float], scene_params: SceneParams | None = None,
+             control_params: ControlParams | None = None) -> GridResult:
+    """Simulate a grasp-and-lift for every bottle position in ``xs`` x ``ys`` (m, robot_base)."""
+    sp = scene_params or SceneParams()
+    out = GridResult([], [])
+    for x in xs:
+        for y in ys:
+            xy = (float(x), float(y))
+            out.positions.append(xy)
+            try:
+                r = simulate(primitives_for(xy), replace(sp, bottle_xy=xy), control_params)
+            except InputError as e:
+                out.success.append(False)
+                out.metrics.append({})
+                out.errors.append(e.line())
+                continue
+            out.success.append(bool(r.metrics["success"]))
+            out.metrics.append(r.metrics)
+            out.errors.append("")
+    return out

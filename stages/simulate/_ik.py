@@ -1,0 +1,180 @@
+"""Differential inverse kinematics of the Jaco arm: damped least squares with joint-limit clamping.
+
+Why not mink: the Jaco has exactly 6 joints for a 6-D pose task, so there is no redundancy for a
+QP to distribute and the only inequality constraints are the two limited joints (2 and 3; joints
+1, 4, 5, 6 are continuous). Damped least squares (Wampler 1986; Nakamura & Hanafusa 1986) with
+*clamping* of the joints that would cross a limit (Baerlocher & Boulic 2004, "joint limit
+clamping": drop the column, solve again with the remaining joints) handles that exactly, needs no
+extra dependency (mink pulls in qpsolvers and a QP solver) and is bit-deterministic.
+
+One step, with J the 6x6 site Jacobian (world-frame linear and angular rows), e the pose error
+``[p* - p, log(R* R^T)]``::
+
+    dq = J^T (J J^T + lambda^2 I)^-1 e          (only over the free columns)
+
+with adaptive damping ``lambda^2 = lambda_0^2 (1 - (s_min / eps)^2)`` when the smallest singular
+value ``s_min < eps`` (Nakamura & Hanafusa), else ``lambda^2 = lambda_min^2``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from stages.simulate._scene import Scene
+
+
+def rotation_log(R: np.ndarray) -> np.ndarray:
+    """Rotation vector of a rotation matrix (so(3) log), robust near 0 and pi (via quaternion)."""
+    q = np.empty(4)
+    mujoco.mju_mat2Quat(q, np.ascontiguousarray(R, dtype=float).reshape(9))
+    w, v = q[0], q[1:]
+    if w < 0:
+        w, v = -w, -v
+    s = np.linalg.norm(v)
+    if s < 1e-12:
+        return 2.0 * v
+    return 2.0 * np.arctan2(s, w) * v / s
+
+
+@dataclass
+class IKResult:
+    """Result of :func:`solve`: joint angles and the remaining pose error."""
+
+    q: np.ndarray
+    position_error: float  # m
+    rotation_error: float  # rad
+    converged: bool
+    iterations: int
+
+
+class ArmKinematics:
+    """Forward kinematics and Jacobian of the arm's tool site on a private ``MjData``.
+
+    Parameters
+    ----------
+    scene : Scene
+        The compiled scene; only its model and indices are used (the scene's own data is never
+        touched, so IK can run while the simulation state is kept).
+    """
+
+    def __init__(self, scene: Scene) -> None:
+        self.model = scene.model
+        self.data = mujoco.MjData(scene.model)
+        self.data.qpos[:] = scene.data.qpos
+        self.qadr = scene.arm_qpos
+        self.dadr = scene.arm_dof
+        self.site = scene.tcp_site
+        m = scene.model
+        jid = m.dof_jntid[self.dadr]
+        self.limited = m.jnt_limited[jid].astype(bool)
+        self.lower = np.where(self.limited, m.jnt_range[jid, 0], -np.inf)
+        self.upper = np.where(self.limited, m.jnt_range[jid, 1], np.inf)
+        self._jp = np.zeros((3, m.nv))
+        self._jr = np.zeros((3, m.nv))
+
+    def forward(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Tool site position (3,) and rotation (3, 3) at arm joint angles ``q``."""
+        d = self.data
+        d.qpos[self.qadr] = q
+        mujoco.mj_kinematics(self.model, d)
+        mujoco.mj_comPos(self.model, d)
+        return d.site_xpos[self.site].copy(), d.site_xmat[self.site].reshape(3, 3).copy()
+
+    def jacobian(self) -> np.ndarray:
+        """6x6 Jacobian (linear; angular) at the configuration of the last :meth:`forward`."""
+        mujoco.mj_jacSite(self.model, self.data, self._jp, self._jr, self.site)
+        return np.vstack([self._jp[:, self.dadr], self._jr[:, self.dadr]])
+
+    def step(self, q: np.ndarray, p_target: np.ndarray, R_target: np.ndarray,
+             damping: float = 1e-3, eps: float = 0.02, margin: float = 1e-3,
+             max_step: float = 0.2) -> tuple[np.ndarray, np.ndarray]:
+        """One damped-least-squares step with joint-limit clamping.
+
+        Returns
+        -------
+        q_new : ndarray (6,)
+        error : ndarray (6,)
+            Pose error ``[dp, drot]`` *before* the step.
+        """
+        p, R = self.forward(q)
+        e = np.concatenate([p_target - p, rotation_log(R_target @ R.T)])
+        J = self.jacobian()
+        free = np.ones(6, dtype=bool)
+        dq = np.zeros(6)
+        for _ in range(6):  # at most one extra solve per clamped joint
+            Jf = J[:, free]
+            s_min = np.linalg.svd(Jf, compute_uv=False)[-1] if Jf.shape[1] == 6 else 0.0
+            lam2 = damping**2 + (0.05**2 * (1 - (s_min / eps) ** 2) if s_min < eps else 0.0)
+            dq = np.zeros(6)
+            dq[free] = Jf.T @ np.linalg.solve(Jf @ Jf.T + lam2 * np.eye(6), e)
+            n = np.max(np.abs(dq))
+            if n > max_step:
+                dq *= max_step / n
+            q_new = q + dq
+            hit = free & (
+                (q_new < self.lower + margin) | (q_new > self.upper - margin))
+            if not hit.any():
+                return q_new, e
+            free &= ~hit
+        return np.clip(q + dq, self.lower + margin, self.upper - margin), e
+
+
+def solve(kin: ArmKinematics, p_target: np.ndarray, R_target: np.ndarray, q0: np.ndarray,
+          tol_position: float = 1e-4, tol_rotation: float = 1e-3,
+          max_iterations: int = 300) -> IKResult:
+    """Iterate :meth:`ArmKinematics.step` from ``q0`` until the pose error is within tolerance.
+
+    Parameters
+    ----------
+    kin : ArmKinematics
+    p_target : (3,) position, m;  R_target : (3, 3) rotation.
+    q0 : (6,) initial joint angles (rad), within limits.
+    tol_position : m;  tol_rotation : rad.
+    max_iterations : int
+
+    Returns
+    -------
+    IKResult
+        ``converged`` is False when the target is out of reach (within the joint limits).
+    """
+    q = np.asarray(q0, dtype=float).copy()
+    for k in range(max_iterations):
+        q_next, e = kin.step(q, p_target, R_target)
+        pe, re = float(np.linalg.norm(e[:3])), float(np.linalg.norm(e[3:]))
+        if pe <= tol_position and re <= tol_rotation:
+            return IKResult(q, pe, re, True, k)
+        q = q_next
+    p, R = kin.forward(q)
+    pe = float(np.linalg.norm(p_target - p))
+    re = float(np.linalg.norm(rotation_log(R_target @ R.T)))
+    return IKResult(q, pe, re, pe <= tol_position and re <= tol_rotation, max_iterations)
+
+
+def track(kin: ArmKinematics, P: np.ndarray, R: np.ndarray, q0: np.ndarray,
+          iterations: int = 2) -> tuple[np.ndarray, np.ndarray]:
+    """Joint path that follows a Cartesian path, warm-started sample to sample (closed-loop IK).
+
+    Parameters
+    ----------
+    P : (N, 3) positions;  R : (N, 3, 3) rotations;  q0 : (6,) joint angles at the start.
+    iterations : DLS steps per sample (the path moves < 1 mm per sample at 500 Hz, so two
+        Newton-like steps leave a residual far below a micrometre where the arm is not singular).
+
+    Returns
+    -------
+    Qj : (N, 6) joint angles;  err : (N, 2) residual position (m) and rotation (rad) error.
+    """
+    n = len(P)
+    Qj = np.empty((n, 6))
+    err = np.empty((n, 2))
+    q = np.asarray(q0, dtype=float).copy()
+    for i in range(n):
+        for _ in range(iterations):
+            q, _e = kin.step(q, P[i], R[i])
+        p, Rq = kin.forward(q)
+        Qj[i] = q
+        err[i] = np.linalg.norm(P[i] - p), np.linalg.norm(rotation_log(R[i] @ Rq.T))
+    return Qj, err

@@ -1,0 +1,127 @@
+"""Map learned Cartesian primitives into the robot frame and time-scale them for the Jaco.
+
+A *primitive* is anything with ``rollout(dt=, start=(p, q), goal=(p, q), tau=) -> (t, P, Q)``
+(``dmp.CartesianDMP``; ``P`` (N, 3) m, ``Q`` (N, 4) unit quaternions (x, y, z, w)). The DMP's
+start and goal are set to robot-frame poses (Ijspeert et al. 2013, sec. 2.1.3, spatial
+invariance: the learned shape is carried from the demonstration's start/goal to the new ones, the
+orientation profile relative to the new start and goal orientations (Ude et al. 2014)):
+
+* reach: from the grip site's initial pose to the side-grasp pose on the bottle
+  (:func:`grasp_pose`);
+* transport: from where the reach ended to the grasp pose raised by ``lift_height``.
+
+Time scaling: a DMP run at ``tau`` takes ``T / tau``, the same path (DESIGN.md). Joint speeds of
+the path are proportional to ``tau``, so the IK's joint path is computed at ``tau``, its peak
+speed ratio ``r = max_i |qd_i| / qd_max,i`` measured and ``tau`` multiplied by ``margin / r`` until
+``r <= margin`` (a DMP is never sped up beyond the ``tau`` it was given).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from stages.errors import InputError
+from stages.simulate._ik import ArmKinematics, track
+from stages.simulate._scene import MAX_VELOCITY, SceneParams
+
+
+class Primitive(Protocol):
+    """What :func:`plan_segment` needs from a learned primitive (``dmp.CartesianDMP``)."""
+
+    def rollout(self, dt: float, start: Any = None, goal: Any = None,
+                tau: float = 1.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
+
+
+def side_grasp_rotation(yaw: float) -> np.ndarray:
+    """Grip-site rotation for a horizontal side grasp approaching along heading ``yaw``.
+
+    The Jaco hand's grip site has z = approach (out of the palm), x = the closing direction
+    (finger 1 on +x, fingers 2 and 3 on -x), so: z horizontal at ``yaw``, x horizontal to its
+    left, y = z x x = up (fingers 2 and 3 spread along the bottle's axis).
+    """
+    z = np.array([np.cos(yaw), np.sin(yaw), 0.0])
+    x = np.array([-np.sin(yaw), np.cos(yaw), 0.0])
+    return np.column_stack([x, np.cross(z, x), z])
+
+
+def grasp_pose(scene: SceneParams, start_position: np.ndarray, height_fraction: float = 0.5,
+               depth: float = 0.01) -> tuple[np.ndarray, np.ndarray]:
+    """Side grasp on the bottle: position (3,) and rotation (3, 3) of the grip site.
+
+    The hand approaches horizontally along the direction from the gripper's start to the
+    bottle's axis, at ``height_fraction`` of the bottle's height; the grip site goes ``depth``
+    beyond the bottle's axis, so the bottle sits that much closer to the palm and the three
+    fingers wrap it (at ``depth = 0`` the single finger 1 is pushed open by fingers 2 and 3 and
+    the bottle creeps sideways in the hand).
+    """
+    b = np.array([scene.bottle_xy[0], scene.bottle_xy[1], scene.bottle_height * height_fraction])
+    d = b[:2] - np.asarray(start_position, dtype=float)[:2]
+    yaw = float(np.arctan2(d[1], d[0]))
+    R = side_grasp_rotation(yaw)
+    return b + depth * R[:, 2], R
+
+
+@dataclass
+class SegmentPlan:
+    """A Cartesian segment turned into a joint reference at the simulation time step."""
+
+    label: str
+    t: np.ndarray  # (N,) s from the segment start
+    P: np.ndarray  # (N, 3) target positions
+    R: np.ndarray  # (N, 3, 3) target rotations
+    q: np.ndarray  # (N, 6) joint reference
+    qd: np.ndarray
+    qdd: np.ndarray
+    tau: float  # the DMP temporal scaling used
+    speed_ratio: float  # max |qd| / limit of the reference
+    ik_error: np.ndarray  # (N, 2) residual m, rad
+
+
+def _rollout(primitive: Primitive, dt: float, start: tuple, goal: tuple,
+             tau: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    t, P, Q = primitive.rollout(dt=dt, start=start, goal=goal, tau=tau)
+    t, P, Q = np.asarray(t, float), np.asarray(P, float), np.asarray(Q, float)
+    if P.ndim != 2 or P.shape[1] != 3 or Q.shape != (len(P), 4) or len(t) != len(P):
+        raise ValueError(f"rollout returned shapes t{t.shape}, P{P.shape}, Q{Q.shape}")
+    return t, P, Rotation.from_quat(Q).as_matrix()
+
+
+def plan_segment(label: str, primitive: Primitive, kin: ArmKinematics, q_start: np.ndarray,
+                 start: tuple[np.ndarray, np.ndarray], goal: tuple[np.ndarray, np.ndarray],
+                 dt: float, tau: float = 1.0, margin: float = 0.8,
+                 ik_tolerance: tuple[float, float] = (1e-3, np.deg2rad(1.0))) -> SegmentPlan:
+    """Roll out ``primitive`` from ``start`` to ``goal`` (p, R), run the IK, time-scale.
+
+    Raises
+    ------
+    InputError
+        When the IK cannot follow the path within the joint limits (a residual above
+        ``ik_tolerance``): the primitive leaves the Jaco's workspace.
+    """
+    qs = (start[0], Rotation.from_matrix(start[1]).as_quat())
+    qg = (goal[0], Rotation.from_matrix(goal[1]).as_quat())
+    vmax = MAX_VELOCITY
+    for _ in range(6):
+        t, P, R = _rollout(primitive, dt, qs, qg, tau)
+        q, err = track(kin, P, R, q_start)
+        qd = np.gradient(q, dt, axis=0) if len(q) > 1 else np.zeros_like(q)
+        ratio = float(np.max(np.abs(qd) / vmax))
+        if ratio <= margin * 1.001:
+            break
+        tau *= margin / ratio
+    else:
+        raise InputError(None, f"{label}: could not time-scale the primitive below "
+                         f"{margin:.0%} of the Jaco's joint speed limits")
+    bad = (err[:, 0] > ik_tolerance[0]) | (err[:, 1] > ik_tolerance[1])
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise InputError(None, (
+            f"{label}: the path leaves the Jaco's workspace at t = {t[i]:.2f} s "
+            f"(target {np.round(P[i], 3).tolist()} m; IK residual {err[i, 0] * 1e3:.1f} mm, "
+            f"{np.rad2deg(err[i, 1]):.1f} deg within the joint limits)"))
+    qdd = np.gradient(qd, dt, axis=0) if len(q) > 1 else np.zeros_like(q)
+    return SegmentPlan(label, t - t[0], P, R, q, qd, qdd, float(tau), ratio, err)

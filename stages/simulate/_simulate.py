@@ -1,0 +1,255 @@
+"""The simulate stage's core: learned primitives + scene -> a grasp-and-lift episode in MuJoCo.
+
+``simulate(primitives, scene_params, control_params) -> SimResult``, all in memory:
+
+1. build the scene (``_scene``), the gripper's initial pose at the home posture;
+2. grasp pose and lift pose (``_mapping.grasp_pose``), feasibility by IK (``_feasibility``);
+3. reach and transport primitives rolled out between robot-frame poses, turned into joint
+   references by differential IK and time-scaled under the joint speed limits
+   (``_mapping.plan_segment``);
+4. executed at 500 Hz by computed torque (or the velocity servo) with the hand closing at the end
+   of the reach (``_grasp``, ``_control``); recorded at 100 Hz; metrics (``_metrics``).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import mujoco
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from stages.simulate import _feasibility, _metrics
+from stages.simulate._control import Gains, JointController
+from stages.simulate._grasp import PHASES, build_schedule, closure, finger_contacts
+from stages.simulate._ik import ArmKinematics
+from stages.simulate._mapping import Primitive, grasp_pose, plan_segment
+from stages.simulate._scene import MAX_VELOCITY, SceneParams, bottle_pose, build_scene, tcp_pose
+
+
+@dataclass(frozen=True)
+class ControlParams:
+    """How the episode is executed.
+
+    Attributes
+    ----------
+    mode : ``"torque"`` (computed torque, default) or ``"velocity"``.
+    kp, kd, kv : gains (see ``_control.Gains``).
+    reach_label, transport_label : which primitives (by segment label) are reach and transport.
+    lift_height : m the transport raises the grasp pose.
+    grasp_height : fraction of the bottle's height of the grasp (0.5: mid-height).
+    grasp_depth : m the bottle's axis lies beyond the grip site, towards the palm.
+    tau : the DMPs' temporal scaling before speed limiting (1: the demonstration's duration).
+    speed_margin : fraction of the joint speed limits the reference may use.
+    close_time, hold_time : s.
+    finger_speed : rad/s commanded to the finger velocity actuators when opening/closing.
+    record_rate : Hz of the record (100).
+    render : record camera frames at ``render_fps``.
+    """
+
+    mode: str = "torque"
+    kp: float = 900.0
+    kd: float = 60.0
+    kv: float = 10.0
+    reach_label: str = "reach"
+    transport_label: str = "transport"
+    lift_height: float = 0.2
+    grasp_height: float = 0.5
+    grasp_depth: float = 0.01
+    tau: float = 1.0
+    speed_margin: float = 0.8
+    close_time: float = 1.0
+    hold_time: float = 1.0
+    finger_speed: float = 2.0
+    record_rate: float = 100.0
+    render: bool = False
+    render_fps: float = 10.0
+    render_size: tuple[int, int] = (320, 240)
+
+
+@dataclass
+class SimResult:
+    """A simulated episode, sampled at ``record_rate``.
+
+    Attributes
+    ----------
+    t : (M,) s.  joint_names : 6 arm + 3 finger joints.
+    q, qd, effort : (M, 9) joint positions (rad), velocities (rad/s), applied torques (N m).
+    ee_position, ee_orientation : (M, 3), (M, 4 xyzw) grip-site pose.
+    target_position, target_orientation : the ee target (the mapped DMP).
+    bottle_position, bottle_orientation : (M, 3), (M, 4).
+    gripper : (M,) mean finger closure 0..1.  contacts : (M,) fingers on the bottle.
+    phase : (M,) index into ``phases``.
+    q_ref, qd_ref : (M, 6) the executed joint reference (the joint trajectory).
+    metrics : deterministic success metrics (``_metrics``).
+    timing : wall-clock numbers (real-time factor); never logged.
+    info : taus, speed ratios, grasp pose, durations.
+    frames : list of (H, W, 3) uint8 images when rendering.
+    """
+
+    t: np.ndarray
+    joint_names: list[str]
+    q: np.ndarray
+    qd: np.ndarray
+    effort: np.ndarray
+    ee_position: np.ndarray
+    ee_orientation: np.ndarray
+    target_position: np.ndarray
+    target_orientation: np.ndarray
+    bottle_position: np.ndarray
+    bottle_orientation: np.ndarray
+    gripper: np.ndarray
+    contacts: np.ndarray
+    phase: np.ndarray
+    q_ref: np.ndarray
+    qd_ref: np.ndarray
+    metrics: dict[str, float]
+    timing: dict[str, float]
+    info: dict[str, Any]
+    phases: tuple[str, ...] = PHASES
+    frames: list[np.ndarray] = field(default_factory=list)
+    frame_times: list[float] = field(default_factory=list)
+
+
+def _select(primitives: Mapping[str, Primitive] | Sequence[Primitive],
+            cp: ControlParams) -> tuple[Primitive, Primitive]:
+    if isinstance(primitives, Mapping):
+        missing = [k for k in (cp.reach_label, cp.transport_label) if k not in primitives]
+        if missing:
+            from stages.errors import InputError
+            raise InputError(None, f"no primitive labelled {missing[0]!r} "
+                             f"(have: {', '.join(sorted(primitives)) or 'none'})")
+        return primitives[cp.reach_label], primitives[cp.transport_label]
+    seq = list(primitives)
+    if len(seq) < 2:
+        from stages.errors import InputError
+        raise InputError(None, f"need a reach and a transport primitive, got {len(seq)}")
+    return seq[0], seq[1]
+
+
+def simulate(primitives: Mapping[str, Primitive] | Sequence[Primitive],
+             scene_params: SceneParams | None = None,
+             control_params: ControlParams | None = None) -> SimResult:
+    """Execute reach (hand closes at its end) and transport primitives on the simulated Jaco.
+
+    Parameters
+    ----------
+    primitives : {label: primitive} or [reach, transport]; a primitive has
+        ``rollout(dt, start=(p, q_xyzw), goal=(p, q_xyzw), tau) -> (t, P, Q_xyzw)``.
+    scene_params : SceneParams
+    control_params : ControlParams
+
+    Returns
+    -------
+    SimResult
+
+    Raises
+    ------
+    InputError
+        Bottle out of reach or off the table, a path the IK cannot follow, a missing primitive.
+    """
+    cp = control_params or ControlParams()
+    sp = scene_params or SceneParams()
+    if sp.control != cp.mode:
+        sp = SceneParams(**{**asdict(sp), "control": cp.mode})
+    reach_dmp, transport_dmp = _select(primitives, cp)
+    t_wall0 = time.perf_counter()
+    scene = build_scene(sp)
+    dt = float(scene.model.opt.timestep)
+    kin = ArmKinematics(scene)
+    q_home = np.asarray(sp.home_q, dtype=float)
+    p0, R0 = tcp_pose(scene)
+    pg, Rg = grasp_pose(sp, p0, cp.grasp_height, cp.grasp_depth)
+    pl = pg + np.array([0.0, 0.0, cp.lift_height])
+    _feasibility.check(kin, sp, (pg, Rg), (pl, Rg))
+
+    reach = plan_segment(cp.reach_label, reach_dmp, kin, q_home, (p0, R0), (pg, Rg), dt,
+                         cp.tau, cp.speed_margin)
+    transport = plan_segment(cp.transport_label, transport_dmp, kin, reach.q[-1],
+                             (reach.P[-1], reach.R[-1]), (pl, Rg), dt, cp.tau, cp.speed_margin)
+    sched = build_schedule(reach, transport, dt, cp.close_time, cp.hold_time, cp.finger_speed)
+    t_plan = time.perf_counter() - t_wall0
+
+    ctl = JointController(scene, cp.mode, Gains(cp.kp, cp.kd, cp.kv))
+    every = max(1, round(1.0 / (cp.record_rate * dt)))
+    frame_every = max(1, round(1.0 / (cp.render_fps * dt))) if cp.render else 0
+    rest_height = float(bottle_pose(scene)[0][2])
+    rec: dict[str, list] = {k: [] for k in (
+        "t", "q", "qd", "effort", "ee_p", "ee_q", "target_p", "target_q", "bottle_p",
+        "bottle_q", "gripper", "contacts", "phase", "q_ref", "qd_ref")}
+    frames: list[np.ndarray] = []
+    frame_times: list[float] = []
+    d = scene.data
+    jq = np.concatenate([scene.arm_qpos, scene.finger_qpos])
+    jv = np.concatenate([scene.arm_dof, scene.finger_dof])
+    acts = np.concatenate([scene.arm_act, scene.finger_act])
+    target_q = Rotation.from_matrix(sched.R).as_quat()
+
+    def record(k: int) -> None:
+        p, R = tcp_pose(scene)
+        bp, bq = bottle_pose(scene)
+        rec["t"].append(k * dt)
+        rec["q"].append(d.qpos[jq].copy())
+        rec["qd"].append(d.qvel[jv].copy())
+        rec["effort"].append(d.actuator_force[acts].copy())
+        rec["ee_p"].append(p)
+        rec["ee_q"].append(Rotation.from_matrix(R).as_quat())
+        i = min(k, sched.n_steps - 1)
+        rec["target_p"].append(sched.P[i])
+        rec["target_q"].append(target_q[i])
+        rec["bottle_p"].append(bp)
+        rec["bottle_q"].append(bq)
+        rec["gripper"].append(closure(scene))
+        rec["contacts"].append(finger_contacts(scene))
+        rec["phase"].append(int(sched.phase[i]))
+        rec["q_ref"].append(sched.q[i])
+        rec["qd_ref"].append(sched.qd[i])
+
+    t_sim0 = time.perf_counter()
+    t_render = 0.0
+    m = scene.model
+    for k in range(sched.n_steps):
+        if frame_every and k % frame_every == 0:
+            tr = time.perf_counter()
+            frames.append(scene.physics.render(cp.render_size[1], cp.render_size[0],
+                                               camera_id="side"))
+            frame_times.append(k * dt)
+            t_render += time.perf_counter() - tr
+        # state at step k; the torque computed for it is applied over [k dt, (k + 1) dt]
+        mujoco.mj_step1(m, d)
+        ctl.apply(sched.q[k], sched.qd[k], sched.qdd[k])
+        d.ctrl[scene.finger_act] = sched.finger[k]
+        if k % every == 0:
+            mujoco.mj_fwdActuation(m, d)
+            record(k)
+        mujoco.mj_step2(m, d)
+    mujoco.mj_forward(m, d)
+    record(sched.n_steps)
+    wall = time.perf_counter() - t_sim0 - t_render
+    arr = {k: np.asarray(v) for k, v in rec.items()}
+    arr["q_arm"], arr["qd_arm"] = arr["q"][:, :6], arr["qd"][:, :6]
+    metrics = _metrics.compute(arr, PHASES, every * dt, rest_height, MAX_VELOCITY)
+    sim_time = sched.n_steps * dt
+    info = {
+        "tau_reach": reach.tau, "tau_transport": transport.tau,
+        "speed_ratio_reach": reach.speed_ratio, "speed_ratio_transport": transport.speed_ratio,
+        "duration_reach_s": float(reach.t[-1]), "duration_transport_s": float(transport.t[-1]),
+        "grasp_position": pg.tolist(), "lift_position": pl.tolist(),
+        "grasp_quaternion": Rotation.from_matrix(Rg).as_quat().tolist(),
+        "sim_time_s": sim_time, "timestep_s": dt,
+        "ik_residual_max_mm": float(max(reach.ik_error[:, 0].max(),
+                                        transport.ik_error[:, 0].max()) * 1e3),
+    }
+    timing = {"real_time_factor": sim_time / wall, "wall_sim_s": wall, "wall_plan_s": t_plan,
+              "wall_render_s": t_render}
+    return SimResult(
+        t=arr["t"], joint_names=scene.joint_names, q=arr["q"], qd=arr["qd"],
+        effort=arr["effort"], ee_position=arr["ee_p"], ee_orientation=arr["ee_q"],
+        target_position=arr["target_p"], target_orientation=arr["target_q"],
+        bottle_position=arr["bottle_p"], bottle_orientation=arr["bottle_q"],
+        gripper=arr["gripper"], contacts=arr["contacts"], phase=arr["phase"],
+        q_ref=arr["q_ref"], qd_ref=arr["qd_ref"], metrics=metrics, timing=timing, info=info,
+        frames=frames, frame_times=frame_times)

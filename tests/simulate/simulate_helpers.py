@@ -1,0 +1,32 @@
+"""Test helpers: a minimum-jerk Cartesian primitive with the CartesianDMP rollout interface."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial.transform import Rotation, Slerp
+
+
+class MinimumJerk:
+    """Straight-line minimum-jerk position (Flash & Hogan 1985), slerp orientation, same profile.
+
+    ``rollout(dt, start=(p, q), goal=(p, q), tau)`` lasts ``duration / tau`` like a DMP.
+    """
+
+    def __init__(self, duration: float = 2.0, start=None, goal=None) -> None:
+        self.duration = duration
+        self.start = start
+        self.goal = goal
+
+    def rollout(self, dt, start=None, goal=None, tau=1.0):
+        start = start if start is not None else self.start
+        goal = goal if goal is not None else self.goal
+        T = self.duration / tau
+        n = round(T / dt) + 1
+        t = np.arange(n) * dt
+        s = np.clip(t / T, 0.0, 1.0)
+        s = 10 * s**3 - 15 * s**4 + 6 * s**5
+        p0, q0 = (np.asarray(x, float) for x in start)
+        p1, q1 = (np.asarray(x, float) for x in goal)
+        P = p0 + s[:, None] * (p1 - p0)
+        slerp = Slerp([0.0, 1.0], Rotation.from_quat([q0, q1]))
+        return t, P, slerp(s).as_quat()
