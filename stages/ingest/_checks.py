@@ -1,0 +1,155 @@
+"""Small checks shared by the marker-format readers (Vicon, Qualisys, C3D, TRC).
+
+Every function raises :class:`stages.errors.InputError` with one line naming the file and the
+problem (line number, column or marker where it helps), never anything else, so that a malformed
+file never produces a traceback.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+
+import numpy as np
+import pandas as pd
+
+from stages.errors import InputError
+
+
+def read_text(path: str | os.PathLike[str]) -> str:
+    """The whole file as text (UTF-8, a leading BOM dropped).
+
+    Raises
+    ------
+    InputError
+        Missing file, a directory, empty file, or bytes that are not text.
+    """
+    try:
+        data = open(path, "rb").read()
+    except FileNotFoundError:
+        raise InputError(path, "no such file") from None
+    except IsADirectoryError:
+        raise InputError(path, "is a directory, not a file") from None
+    except OSError as e:
+        raise InputError(path, f"cannot read: {e.strerror}") from None
+    if not data.strip():
+        raise InputError(path, "empty file")
+    if b"\x00" in data:
+        raise InputError(path, "binary data where text was expected")
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as e:
+        raise InputError(path, f"not UTF-8 text (byte {e.start})") from None
+
+
+def parse_table(
+    path: str | os.PathLike[str], lines: list[str], first_line: int, sep: str, n_fields: int
+) -> np.ndarray:
+    """Parse data rows into a float array of shape (rows, n_fields); empty or ``null`` = NaN.
+
+    Parameters
+    ----------
+    lines : list of str
+        The data rows, without line ends.
+    first_line : int
+        1-based line number of ``lines[0]`` in the file (for messages).
+    sep : str
+        Field separator.
+    n_fields : int
+        Fields a row must have (a row may have one more if that one is empty: a trailing
+        separator).
+    """
+    for k, line in enumerate(lines):
+        n = line.count(sep) + 1
+        if n != n_fields and not (n == n_fields + 1 and line.endswith(sep)):
+            what = "truncated row" if n < n_fields else "too many fields"
+            raise InputError(path, f"line {first_line + k}: {what} ({n} fields, expected {n_fields})")
+    text = "\n".join(lines)
+    opts = dict(
+        sep=sep,
+        header=None,
+        usecols=range(n_fields),
+        na_values=["", "null", "NaN", "nan", "-nan", "NA"],
+        keep_default_na=False,
+        engine="c",
+        skip_blank_lines=False,
+        quoting=3,  # csv.QUOTE_NONE: a stray quote must not join rows
+    )
+    try:
+        out = pd.read_csv(io.StringIO(text), dtype=np.float64, **opts).to_numpy(dtype=float)
+    except (pd.errors.ParserError, ValueError, pd.errors.EmptyDataError, OverflowError):
+        out = None
+    if out is None or out.shape != (len(lines), n_fields):
+        try:
+            values = pd.read_csv(io.StringIO(text), dtype=str, **opts).to_numpy(dtype=object)
+        except (pd.errors.ParserError, ValueError, pd.errors.EmptyDataError) as e:
+            msg = str(e).splitlines()[0] if str(e) else type(e).__name__
+            raise InputError(path, f"cannot parse the data rows: {msg}") from None
+        out = pd.DataFrame(values).apply(pd.to_numeric, errors="coerce").to_numpy(dtype=float)
+        bad = np.isnan(out) & ~pd.isna(values)
+        if bad.any():
+            r, c = np.argwhere(bad)[0]
+            cell = str(values[r, c])[:20]
+            raise InputError(path, f"line {first_line + r}, column {c + 1}: not a number: {cell!r}")
+        if out.shape != (len(lines), n_fields):
+            raise InputError(path, f"cannot parse the data rows (got shape {out.shape})")
+    inf = ~np.isfinite(out) & ~np.isnan(out)
+    if inf.any():
+        r, c = np.argwhere(inf)[0]
+        raise InputError(path, f"line {first_line + r}, column {c + 1}: infinite value")
+    return out
+
+
+def check_times(path: str | os.PathLike[str], t: np.ndarray, what: str = "time") -> None:
+    """Raise InputError unless ``t`` is finite and strictly increasing (names the first bad row)."""
+    t = np.asarray(t, dtype=float)
+    if t.size == 0:
+        raise InputError(path, "no data rows")
+    if not np.all(np.isfinite(t)):
+        k = int(np.flatnonzero(~np.isfinite(t))[0])
+        raise InputError(path, f"row {k + 1}: {what} missing")
+    d = np.diff(t)
+    if d.size and not np.all(d > 0):
+        k = int(np.flatnonzero(d <= 0)[0]) + 1
+        kind = "duplicate" if d[k - 1] == 0 else "decreasing"
+        raise InputError(
+            path, f"row {k + 1}: {kind} {what} {t[k]:g} after {t[k - 1]:g} (must increase)"
+        )
+
+
+def check_frames(path: str | os.PathLike[str], frames: np.ndarray) -> np.ndarray:
+    """Integer frame numbers, strictly increasing; InputError otherwise."""
+    f = np.asarray(frames, dtype=float)
+    if np.any(~np.isfinite(f)) or np.any(f != np.round(f)):
+        k = int(np.flatnonzero(~np.isfinite(f) | (f != np.round(f)))[0])
+        raise InputError(path, f"row {k + 1}: frame number is not an integer")
+    check_times(path, f, "frame number")
+    return f.astype(np.int64)
+
+
+def unique_marker_names(path: str | os.PathLike[str], names: list[str]) -> list[str]:
+    """Marker names with a common ``Subject:`` prefix removed where the result stays unique.
+
+    Vicon and C3D prefix labels with the subject (``ADL001:RHAN1``); the short names are what
+    users type. Duplicate names are an error.
+    """
+    names = [n.strip() for n in names]
+    if any(not n for n in names):
+        k = next(i for i, n in enumerate(names) if not n)
+        raise InputError(path, f"marker {k + 1} has no name")
+    short = [n.split(":", 1)[1] if ":" in n else n for n in names]
+    chosen = short if len(set(short)) == len(short) else names
+    if len(set(chosen)) != len(chosen):
+        dup = next(n for n in chosen if chosen.count(n) > 1)
+        raise InputError(path, f"marker name {dup!r} appears twice")
+    return chosen
+
+
+def header_frame_count(
+    declared: int | None, actual: int, warnings: list[str], source: str = "header"
+) -> None:
+    """Warn (do not fail) when a header's frame count disagrees with the data: the data wins."""
+    if declared is not None and declared != actual:
+        warnings.append(
+            f"{source} says {declared} frames, the data has {actual}: using the data"
+        )

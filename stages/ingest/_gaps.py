@@ -1,0 +1,74 @@
+"""Gaps (runs of missing samples) in trajectories: find them, fill the short ones.
+
+A gap is a run of consecutive samples where a channel is NaN. Interior gaps up to ``max_gap``
+seconds are filled by interpolation over the sample times: ``"cubic"`` (a C2 cubic spline through
+the valid samples, the usual motion-capture fill, cf. Woltring 1986, Adv. Eng. Software
+8(2):104), or ``"linear"``. Gaps at the very start or end cannot be interpolated: the caller cuts
+them off. Longer interior gaps are reported to the caller, which errs or cuts that range.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+
+@dataclass(frozen=True)
+class Gap:
+    """Samples ``start <= k < stop`` missing in one channel."""
+
+    start: int
+    stop: int
+
+    @property
+    def length(self) -> int:
+        """Number of missing samples."""
+        return self.stop - self.start
+
+
+def find_gaps(missing: np.ndarray) -> list[Gap]:
+    """Runs of True in a boolean array, as :class:`Gap` objects."""
+    m = np.concatenate([[False], np.asarray(missing, dtype=bool), [False]])
+    d = np.diff(m.astype(np.int8))
+    starts = np.flatnonzero(d == 1)
+    stops = np.flatnonzero(d == -1)
+    return [Gap(int(a), int(b)) for a, b in zip(starts, stops, strict=True)]
+
+
+def gap_duration(t: np.ndarray, gap: Gap) -> float:
+    """Time spanned by a gap: from the last valid sample before it to the first after it."""
+    lo = t[gap.start - 1] if gap.start > 0 else t[gap.start]
+    hi = t[gap.stop] if gap.stop < len(t) else t[gap.stop - 1]
+    return float(hi - lo)
+
+
+def interior(gaps: list[Gap], n: int) -> list[Gap]:
+    """The gaps that touch neither end of an n-sample channel."""
+    return [g for g in gaps if g.start > 0 and g.stop < n]
+
+
+def fill(t: np.ndarray, x: np.ndarray, gaps: list[Gap], method: str = "cubic") -> np.ndarray:
+    """Fill the given interior gaps of ``x`` (shape (T,) or (T, D)) by interpolation over ``t``.
+
+    Raises
+    ------
+    ValueError
+        Unknown method.
+    """
+    if method not in ("cubic", "linear"):
+        raise ValueError(f"gap fill method must be 'cubic' or 'linear', not {method!r}")
+    x = np.array(x, dtype=float)
+    if not gaps:
+        return x
+    flat = x.reshape(len(t), -1)
+    ok = np.isfinite(flat).all(axis=1)
+    idx = np.concatenate([np.arange(g.start, g.stop) for g in gaps])
+    tv, xv = t[ok], flat[ok]
+    if method == "cubic" and ok.sum() >= 4:
+        flat[idx] = CubicSpline(tv, xv, axis=0, bc_type="natural")(t[idx])
+    else:
+        for j in range(flat.shape[1]):
+            flat[idx, j] = np.interp(t[idx], tv, xv[:, j])
+    return flat.reshape(x.shape)

@@ -1,0 +1,196 @@
+"""A raw recording -> a clean :class:`Demonstration`: the ingest stage's core.
+
+Steps, in order, each configurable and each recorded in ``Demonstration.info`` (provenance):
+
+1. units to metres (the reader's unit from the header, an override, or inferred and said);
+2. channel selection (hand cluster, position marker, aperture pair, object, body markers);
+3. rigid-body fill of hidden cluster markers where >= 3 are visible (:mod:`._cluster`);
+4. edge gaps cut off; interior gaps <= ``max_gap`` s interpolated (:mod:`._gaps`); a longer gap
+   is an error naming the marker and frames, unless ``long_gaps="cut"`` drops those frames;
+5. zero-phase Butterworth low-pass (:mod:`._filter`);
+6. a uniform time base at ``rate`` Hz (snapped to frame numbers when the data is uniform, else
+   resampled);
+7. Kabsch fit of the cluster -> hand pose, quaternion sign continuity;
+8. onset/offset trimming by a hand-speed threshold (:mod:`._trim`);
+9. segments from a label file or the speed minima (:mod:`._segment`).
+
+A :class:`PoseRecording` (BVH joint, generic CSV, bags) goes through the same steps 1, 4-6, 8, 9
+on its pose (orientation interpolated by slerp, filtered component-wise and renormalised).
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+import numpy as np
+
+from stages.demonstration import Demonstration
+from stages.errors import InputError
+from stages.ingest import _cluster, _filter, _segment, _trim
+from stages.ingest._pieces import Channels, prepare_channels
+from stages.ingest._raw import MarkerRecording, PoseRecording
+from stages.ingest._units import to_metres
+
+DEFAULTS: dict[str, Any] = {
+    "body": None,  # cluster prefix (RHAN), hand word (hand), or a BVH joint / topic (readers)
+    "markers": None,  # explicit hand cluster "A,B,C"
+    "position_marker": None,  # hand position = this marker (else the cluster centroid)
+    "object": None,  # object markers "A,B,..."
+    "aperture": "auto",  # "auto" | "none" | "THUMB,INDEX"
+    "body_markers": "auto",  # "auto" | "none" | "A,B,..." -> Demonstration.markers
+    "units": None,  # override the file's length unit: "mm" | "cm" | "m"
+    "max_gap": 0.1,  # s: longest gap filled by interpolation
+    "gap_fill": "cubic",  # "cubic" | "linear"
+    "long_gaps": "error",  # "error" | "cut"
+    "lowpass_hz": 10.0,  # Butterworth cutoff (Hz) of one pass; 0 or None: no filter
+    "lowpass_order": 2,
+    "rate": None,  # Hz of the output; None: the recording's rate
+    "trim_threshold": 0.03,  # fraction of peak hand speed; 0: no trimming
+    "trim_marker": None,  # speed of this marker instead of the hand position (e.g. RFTP)
+    "segments": "auto",  # "auto" (speed minima) | "none" | "speed" | a label-file path
+    "segment_prominence": 0.2,
+    "segment_min_duration": 0.3,
+}
+
+
+def _params(params: dict[str, Any] | None, kwargs: dict[str, Any]) -> dict[str, Any]:
+    p = dict(DEFAULTS)
+    for src in (params or {}), kwargs:
+        for k, v in src.items():
+            if k not in DEFAULTS:
+                raise InputError(None, f"unknown ingest parameter {k!r}; known: "
+                                 f"{', '.join(DEFAULTS)}")
+            p[k] = v
+    if p["long_gaps"] not in ("error", "cut"):
+        raise InputError(None, f"long_gaps must be 'error' or 'cut', not {p['long_gaps']!r}")
+    if p["gap_fill"] not in ("cubic", "linear"):
+        raise InputError(None, f"gap_fill must be 'cubic' or 'linear', not {p['gap_fill']!r}")
+    for k in ("max_gap", "trim_threshold"):
+        if not (isinstance(p[k], int | float) and 0 <= p[k] < (1 if k == "trim_threshold" else 1e9)):
+            raise InputError(None, f"{k} must be a number >= 0{' and < 1' * (k != 'max_gap')}, "
+                             f"not {p[k]!r}")
+    return p
+
+
+def ingest(
+    recording: MarkerRecording | PoseRecording,
+    params: dict[str, Any] | None = None,
+    **kwargs: Any,
+) -> Demonstration:
+    """Turn a raw recording into a clean demonstration.
+
+    Parameters
+    ----------
+    recording : MarkerRecording or PoseRecording
+        What a reader returned.
+    params : dict, optional
+        Parameters (see :data:`DEFAULTS`); keyword arguments override them.
+
+    Returns
+    -------
+    Demonstration
+        Frame ``capture``, metres, uniform time base, ``info`` listing every decision.
+
+    Raises
+    ------
+    InputError
+        Unknown markers (the message lists those that exist), all-empty markers, gaps longer
+        than ``max_gap``, bad parameters.
+    """
+    p = _params(params, kwargs)
+    path = recording.path
+    info: dict[str, Any] = {"source_format": recording.info.get("format", "")}
+    warnings = list(recording.warnings)
+    unit = p["units"] or recording.units
+    try:
+        scale = to_metres(unit)
+    except ValueError as e:
+        raise InputError(path, str(e)) from None
+    info["units"] = {"file_unit": unit, "source": "option" if p["units"] else
+                     recording.units_source, "to_metres": scale}
+    ch: Channels = prepare_channels(recording, p, scale, info, warnings)
+    t, keep = ch.t, ch.keep
+    # --- hand pose ---------------------------------------------------------------------------
+    if ch.cluster is not None:
+        ref = ch.ref
+        fit = _cluster.fit_cluster(ch.cluster, ref)
+        position = fit.p
+        if ch.position_offset is not None:
+            position = fit.p + np.einsum("tij,j->ti", fit.R, ch.position_offset)
+        elif ch.position_track is not None:
+            position = ch.position_track
+        orientation = _filter.quaternion_continuity(_cluster.rotation_to_quaternion(fit.R))
+        res = fit.residual
+        info["fit_residual_filtered_rms_mm"] = round(float(np.sqrt(np.mean(res**2))) * 1e3, 4)
+    else:
+        position, orientation = ch.position, ch.orientation
+    joints = ch.joints
+    # --- trimming ----------------------------------------------------------------------------
+    lo, hi = 0, len(t) - 1
+    thr = p["trim_threshold"]
+    trim_ref = ch.trim_track if ch.trim_track is not None else position
+    if thr and trim_ref is not None and len(t) > 2:
+        lo, hi = _trim.onset_offset(t, trim_ref, thr)
+        info["trim"] = {"threshold": thr, "reference": p["trim_marker"] or "hand position",
+                        "onset_s": round(float(t[lo]), 6), "offset_s": round(float(t[hi]), 6),
+                        "samples_removed": int(lo + len(t) - 1 - hi)}
+    else:
+        info["trim"] = {"threshold": thr, "applied": False,
+                        "why": "disabled" if not thr else "no hand position"}
+    sl = slice(lo, hi + 1)
+
+    def cut(a: np.ndarray | None) -> np.ndarray | None:
+        return None if a is None else np.ascontiguousarray(a[sl])
+
+    t_out = t[sl]
+    # --- segments ----------------------------------------------------------------------------
+    segments = []
+    seg = p["segments"]
+    if seg in (None, "none"):
+        info["segments"] = {"source": "none"}
+    elif seg in ("auto", "speed"):
+        ref_track = trim_ref if trim_ref is not None else None
+        if ref_track is not None and len(t_out) > 2:
+            s = _trim.speed(t_out, ref_track[sl])
+            segments = _segment.segments_from_speed(
+                t_out, s, p["segment_prominence"], p["segment_min_duration"])
+            info["segments"] = {"source": "speed minima", "prominence": p["segment_prominence"],
+                                "min_duration_s": p["segment_min_duration"],
+                                "count": len(segments)}
+        else:
+            info["segments"] = {"source": "none", "why": "no hand position"}
+    else:
+        labels = _segment.read_label_file(seg)
+        frames = recording.frames if recording.frames is not None else None
+        if frames is None:
+            raise InputError(seg, "the recording has no frame numbers to match the label file")
+        all_t = ch.frame_times
+        segs = _segment.segments_from_labels(seg, labels, ch.frame_numbers, all_t)
+        segments, dropped = _segment.clip_segments(segs, float(t_out[0]), float(t_out[-1]))
+        info["segments"] = {"source": os.path.basename(os.fspath(seg)), "count": len(segments),
+                            "outside_trimmed_range": dropped}
+        if dropped:
+            warnings.append(f"{dropped} labelled segments lie outside the trimmed movement")
+    info["warnings"] = warnings
+    info["samples"] = len(t_out)
+    info["duration_s"] = round(float(t_out[-1] - t_out[0]), 6)
+    del keep
+    return Demonstration(
+        t=t_out,
+        position=cut(position),
+        orientation=cut(orientation),
+        frame_id="capture",
+        child_frame_id="hand",
+        start_time_ns=int(recording.start_time_ns),
+        joint_names=list(ch.joint_names),
+        joints=cut(joints),
+        aperture=cut(ch.aperture),
+        object_position=cut(ch.object_position),
+        object_orientation=cut(ch.object_orientation),
+        markers={k: cut(v) for k, v in ch.markers.items()},
+        segments=segments,
+        arm=ch.arm,
+        source=os.path.basename(os.fspath(path)),
+        info=info,
+    )

@@ -1,0 +1,148 @@
+"""Qualisys Track Manager (QTM) 3D TSV export.
+
+Layout (QTM user manual, "Export to TSV format"): header lines ``KEY<TAB>value...``
+(``NO_OF_FRAMES``, ``FREQUENCY``, ``TIME_STAMP``, ``MARKER_NAMES``, ...), then, in newer exports,
+a column row ``Frame<TAB>Time<TAB><marker> X<TAB>...``, then one row per frame. Gaps are the word
+``null`` (or empty cells). The header row is found by its content, not its line number. Older
+exports have no column row: the columns are then the markers of ``MARKER_NAMES`` as X, Y, Z
+triples. QTM writes 3D data in millimetres.
+"""
+
+from __future__ import annotations
+
+import calendar
+import os
+import re
+
+import numpy as np
+
+from stages.errors import InputError
+from stages.ingest._checks import (
+    check_frames,
+    check_times,
+    header_frame_count,
+    parse_table,
+    read_text,
+    unique_marker_names,
+)
+from stages.ingest._raw import MarkerRecording
+
+FORMAT = "qualisys-tsv"
+_KEY = re.compile(r"^[A-Z][A-Z0-9_]*$")
+_STAMP = re.compile(r"^(\d{4})-(\d{2})-(\d{2}),?\s+(\d{2}):(\d{2}):(\d{2})(\.\d+)?$")
+
+
+def sniff_qualisys(head: bytes) -> bool:
+    """True when ``head`` looks like a QTM TSV export (first line ``NO_OF_FRAMES<TAB>n``)."""
+    text = head.decode("utf-8-sig", errors="replace").lstrip("\ufeff")
+    return text.startswith("NO_OF_FRAMES\t") or (
+        text.startswith("NO_OF_") and "\t" in text.split("\n", 1)[0]
+    )
+
+
+def _stamp_ns(path: str | os.PathLike[str], value: str) -> int:
+    m = _STAMP.match(value.strip())
+    if m is None:
+        raise InputError(path, f"TIME_STAMP: cannot read date and time {value[:40]!r}")
+    y, mo, d, h, mi, s = (int(g) for g in m.groups()[:6])
+    try:
+        sec = calendar.timegm((y, mo, d, h, mi, s, 0, 0, 0))
+    except (ValueError, OverflowError):
+        raise InputError(path, f"TIME_STAMP: invalid date {value[:40]!r}") from None
+    frac = m.group(7) or ".0"
+    return sec * 1_000_000_000 + round(float(frac) * 1e9)
+
+
+def read_qualisys(path: str | os.PathLike[str]) -> MarkerRecording:
+    """Read a QTM TSV export.
+
+    Returns
+    -------
+    MarkerRecording
+        ``t`` from the Time column (else ``(frame - 1) / FREQUENCY``), re-based to the first row;
+        ``start_time_ns`` = ``TIME_STAMP`` (taken as UTC) + the first row's time; ``frames`` the
+        Frame column (label files refer to it); millimetres.
+
+    Raises
+    ------
+    InputError
+        Missing keys, no marker columns, truncated/non-numeric rows, non-increasing time.
+    """
+    lines = read_text(path).splitlines()
+    header: dict[str, list[str]] = {}
+    i = 0
+    while i < len(lines):
+        fields = lines[i].split("\t")
+        if not _KEY.match(fields[0]) or fields[0] in ("Frame", "Time"):
+            break
+        header[fields[0]] = [f.strip() for f in fields[1:]]
+        i += 1
+    if "NO_OF_FRAMES" not in header:
+        raise InputError(path, "not a Qualisys TSV: no NO_OF_FRAMES header line")
+    for key in ("FREQUENCY", "MARKER_NAMES"):
+        if key not in header or not any(header[key]):
+            raise InputError(path, f"Qualisys TSV header has no {key} line")
+    try:
+        rate = float(header["FREQUENCY"][0])
+        declared = int(header["NO_OF_FRAMES"][0])
+    except ValueError:
+        raise InputError(path, "FREQUENCY or NO_OF_FRAMES is not a number") from None
+    if not np.isfinite(rate) or rate <= 0:
+        raise InputError(path, f"FREQUENCY must be positive, got {header['FREQUENCY'][0]!r}")
+    names = [n for n in header["MARKER_NAMES"] if n]
+    names = unique_marker_names(path, names)
+    if i >= len(lines):
+        raise InputError(path, "no data rows after the header")
+    cols = lines[i].split("\t")
+    has_frame = cols[0].strip() == "Frame"
+    if has_frame:
+        while cols and not cols[-1].strip():
+            cols.pop()
+        lead = 2 if len(cols) > 1 and cols[1].strip() == "Time" else 1
+        expect = [f"{n} {a}" for n in names for a in "XYZ"]
+        got = [c.strip() for c in cols[lead:]]
+        if got != expect:
+            bad = next((k for k, (g, e) in enumerate(zip(got, expect, strict=False)) if g != e),
+                       min(len(got), len(expect)))
+            raise InputError(path, f"line {i + 1}: column {lead + bad + 1} should be "
+                             f"{(expect + ['nothing'])[bad]!r} (from MARKER_NAMES), got "
+                             f"{(got + ['nothing'])[bad]!r}")
+        first = i + 1
+    else:
+        lead = 0
+        first = i
+    n_fields = lead + 3 * len(names)
+    body = lines[first:]
+    while body and not body[-1].strip():
+        body.pop()
+    if not body:
+        raise InputError(path, "no data rows after the header")
+    data = parse_table(path, body, first + 1, "\t", n_fields)
+    warnings: list[str] = []
+    header_frame_count(declared, len(body), warnings, "NO_OF_FRAMES")
+    if has_frame:
+        frames = check_frames(path, data[:, 0])
+    else:
+        frames = np.arange(1, len(body) + 1, dtype=np.int64)
+    if lead == 2:
+        time = data[:, 1]
+        check_times(path, time)
+    else:
+        time = (frames - 1) / rate
+    start_ns = 0
+    if header.get("TIME_STAMP"):
+        start_ns = _stamp_ns(path, header["TIME_STAMP"][0]) + round(float(time[0]) * 1e9)
+    markers = {n: data[:, lead + 3 * k : lead + 3 * k + 3] for k, n in enumerate(names)}
+    return MarkerRecording(
+        path=os.fspath(path),
+        t=time - time[0],
+        frames=frames,
+        markers=markers,
+        units="mm",
+        units_source="format",
+        rate=rate,
+        start_time_ns=start_ns,
+        warnings=warnings,
+        info={"format": FORMAT, "rate_hz": rate, "first_frame": int(frames[0]),
+              "time_stamp": header.get("TIME_STAMP", [""])[0]},
+    )

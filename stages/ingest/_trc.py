@@ -1,0 +1,110 @@
+"""OpenSim / Motion Analysis TRC marker file.
+
+Layout (OpenSim documentation, "Marker (.trc) Files"), tab-separated::
+
+    PathFileType  4  (X/Y/Z)  name.trc
+    DataRate  CameraRate  NumFrames  NumMarkers  Units  OrigDataRate  OrigDataStartFrame  OrigNumFrames
+    100.00    100.00      580        51          mm     100.00        1                   580
+    Frame#  Time  M1  <tab>  <tab>  M2 ...
+                  X1  Y1  Z1  X2 ...
+    (an optional blank line)
+    1  0.000  x  y  z  ...
+
+Gaps are empty cells (or NaN). Units come from the ``Units`` field.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from stages.errors import InputError
+from stages.ingest._checks import (
+    check_frames,
+    check_times,
+    header_frame_count,
+    parse_table,
+    read_text,
+    unique_marker_names,
+)
+from stages.ingest._raw import MarkerRecording
+
+FORMAT = "trc"
+_UNITS = {"mm": "mm", "cm": "cm", "m": "m", "millimeters": "mm", "meters": "m"}
+
+
+def sniff_trc(head: bytes) -> bool:
+    """True when ``head`` starts with the TRC ``PathFileType`` line."""
+    text = head.decode("utf-8-sig", errors="replace").lstrip("\ufeff")
+    return text.startswith("PathFileType")
+
+
+def read_trc(path: str | os.PathLike[str]) -> MarkerRecording:
+    """Read a TRC file.
+
+    Raises
+    ------
+    InputError
+        Missing or malformed header lines, truncated/non-numeric rows, non-increasing time.
+    """
+    lines = read_text(path).splitlines()
+    if not lines[0].startswith("PathFileType"):
+        raise InputError(path, "not a TRC file: line 1 does not start with 'PathFileType'")
+    if len(lines) < 5:
+        raise InputError(path, "TRC header ends early (expected 5 header lines)")
+    keys = [k.strip() for k in lines[1].split("\t")]
+    vals = [v.strip() for v in lines[2].split("\t")]
+    meta = dict(zip(keys, vals, strict=False))
+    for key in ("DataRate", "NumFrames", "NumMarkers", "Units"):
+        if key not in meta:
+            raise InputError(path, f"line 2: TRC header has no {key} field")
+    try:
+        rate = float(meta["DataRate"])
+        declared = int(float(meta["NumFrames"]))
+        n_markers = int(float(meta["NumMarkers"]))
+    except ValueError:
+        raise InputError(path, "line 3: DataRate, NumFrames or NumMarkers is not a number") from None
+    if not np.isfinite(rate) or rate <= 0:
+        raise InputError(path, f"line 3: DataRate must be positive, got {meta['DataRate']!r}")
+    unit = meta["Units"].lower()
+    if unit not in _UNITS:
+        raise InputError(path, f"line 3: Units {meta['Units']!r} is not mm, cm or m")
+    cols = lines[3].split("\t")
+    if len(cols) < 3 or cols[0].strip() != "Frame#" or cols[1].strip() != "Time":
+        raise InputError(path, f"line 4: expected 'Frame#<TAB>Time<TAB>markers...', got "
+                         f"{lines[3][:40]!r}")
+    names = [c.strip() for c in cols[2:] if c.strip()]
+    if not names:
+        raise InputError(path, "line 4: no marker names")
+    if n_markers != len(names):
+        raise InputError(path, f"line 3 says {n_markers} markers, line 4 names {len(names)}")
+    names = unique_marker_names(path, names)
+    n_fields = 2 + 3 * len(names)
+    first = 5
+    while first < len(lines) and not lines[first].strip():
+        first += 1
+    body = lines[first:]
+    while body and not body[-1].strip():
+        body.pop()
+    if not body:
+        raise InputError(path, "no data rows after the header")
+    data = parse_table(path, body, first + 1, "\t", n_fields)
+    frames = check_frames(path, data[:, 0])
+    time = data[:, 1]
+    check_times(path, time)
+    warnings: list[str] = []
+    header_frame_count(declared, len(body), warnings, "NumFrames")
+    markers = {n: data[:, 2 + 3 * k : 5 + 3 * k] for k, n in enumerate(names)}
+    return MarkerRecording(
+        path=os.fspath(path),
+        t=time - time[0],
+        frames=frames,
+        markers=markers,
+        units=_UNITS[unit],
+        units_source="header",
+        rate=rate,
+        start_time_ns=0,
+        warnings=warnings,
+        info={"format": FORMAT, "rate_hz": rate, "first_frame": int(frames[0])},
+    )

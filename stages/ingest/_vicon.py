@@ -1,0 +1,125 @@
+"""Vicon Nexus "Trajectories" CSV export.
+
+Layout (Vicon Nexus 2 User Guide, "Export data to ASCII"): an optional ``Devices`` section first,
+then the section ::
+
+    Trajectories                      <- line 1 (the file may start with a UTF-8 BOM)
+    100                               <- frame rate (Hz)
+    ,,Subject:M1,,,Subject:M2,,,...   <- marker names every third column
+    Frame,Sub Frame,X,Y,Z,X,Y,Z,...
+    ,,mm,mm,mm,...                    <- units
+    1,0,12.3,45.6,...                 <- one row per frame; empty cells are gaps
+
+The section ends at a blank line or at the end of the file.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from stages.errors import InputError
+from stages.ingest._checks import (
+    check_frames,
+    parse_table,
+    read_text,
+    unique_marker_names,
+)
+from stages.ingest._raw import MarkerRecording
+
+FORMAT = "vicon-csv"
+_UNITS = {"mm": "mm", "cm": "cm", "m": "m", "millimeters": "mm", "meters": "m"}
+
+
+def sniff_vicon(head: bytes) -> bool:
+    """True when ``head`` (the first bytes of a file) looks like a Vicon Nexus CSV export."""
+    text = head.decode("utf-8-sig", errors="replace").lstrip("\ufeff")
+    first = text.split("\n", 1)[0].strip().strip(",").lower()
+    return first in ("trajectories", "devices")
+
+
+def read_vicon(path: str | os.PathLike[str]) -> MarkerRecording:
+    """Read the Trajectories section of a Vicon Nexus CSV export.
+
+    Returns
+    -------
+    MarkerRecording
+        Times ``(frame - first frame) / rate``; marker names without the ``Subject:`` prefix
+        (kept when needed to stay unique); positions in the file's unit, NaN for gaps.
+
+    Raises
+    ------
+    InputError
+        Not a Vicon CSV, missing or malformed header lines, truncated or non-numeric rows,
+        non-increasing frame numbers.
+    """
+    lines = read_text(path).splitlines()
+    start = next(
+        (i for i, ln in enumerate(lines) if ln.strip().strip(",").lower() == "trajectories"), None
+    )
+    if start is None:
+        raise InputError(path, "not a Vicon CSV: no 'Trajectories' line")
+    if len(lines) < start + 5:
+        raise InputError(path, f"Vicon CSV header ends early: expected 5 header lines from line "
+                         f"{start + 1}")
+    rate_line, names_line, cols_line, units_line = lines[start + 1 : start + 5]
+    ln = start + 1  # 1-based number of the Trajectories line
+    try:
+        rate = float(rate_line.split(",")[0])
+    except ValueError:
+        raise InputError(path, f"line {ln + 1}: expected the frame rate, got {rate_line[:30]!r}")\
+            from None
+    if not np.isfinite(rate) or rate <= 0:
+        raise InputError(path, f"line {ln + 1}: frame rate must be positive, got {rate_line[:30]!r}")
+    cols = [c.strip() for c in cols_line.split(",")]
+    if len(cols) < 2 or cols[0].lower() != "frame" or cols[1].lower() != "sub frame":
+        raise InputError(path, f"line {ln + 3}: expected 'Frame,Sub Frame,X,Y,Z,...', got "
+                         f"{cols_line[:40]!r}")
+    while cols and cols[-1] == "":
+        cols.pop()
+    n_fields = len(cols)
+    if (n_fields - 2) % 3 or n_fields < 5 or any(
+        cols[2 + 3 * k : 5 + 3 * k] != ["X", "Y", "Z"] for k in range((n_fields - 2) // 3)
+    ):
+        raise InputError(path, f"line {ln + 3}: coordinate columns are not X,Y,Z triples")
+    names_f = names_line.split(",")
+    names = []
+    for k in range((n_fields - 2) // 3):
+        i = 2 + 3 * k
+        name = names_f[i].strip() if i < len(names_f) else ""
+        if not name or any(j < len(names_f) and names_f[j].strip() for j in (i + 1, i + 2)):
+            raise InputError(path, f"line {ln + 2}: marker names must sit every third column "
+                             f"(column {i + 1})")
+        names.append(name)
+    names = unique_marker_names(path, names)
+    units_f = [u.strip().lower() for u in units_line.split(",")[2:n_fields]]
+    found = {u for u in units_f if u}
+    if not found:
+        raise InputError(path, f"line {ln + 4}: no units line (expected 'mm' under each X,Y,Z)")
+    if len(found) > 1 or next(iter(found)) not in _UNITS:
+        raise InputError(path, f"line {ln + 4}: unsupported or mixed units {sorted(found)}")
+    units = _UNITS[next(iter(found))]
+    body = lines[start + 5 :]
+    end = next((i for i, b in enumerate(body) if not b.strip(", \t")), len(body))
+    body = body[:end]
+    if not body:
+        raise InputError(path, "no data rows after the header")
+    data = parse_table(path, body, ln + 5, ",", n_fields)
+    frames = check_frames(path, data[:, 0])
+    if np.isnan(data[:, 1]).any():
+        raise InputError(path, "missing Sub Frame value")
+    t = (frames - frames[0]) / rate + (data[:, 1] - data[0, 1]) / rate
+    markers = {n: data[:, 2 + 3 * k : 5 + 3 * k] for k, n in enumerate(names)}
+    return MarkerRecording(
+        path=os.fspath(path),
+        t=t,
+        frames=frames,
+        markers=markers,
+        units=units,
+        units_source="header",
+        rate=rate,
+        start_time_ns=0,
+        warnings=[],
+        info={"format": FORMAT, "rate_hz": rate, "first_frame": int(frames[0])},
+    )
