@@ -8,26 +8,58 @@ Public API (DESIGN.md, "Python API")::
     c = CartesianDMP(n_basis=50); c.fit(t, P, Q)          # Q: (x, y, z, w)
     t2, P2, Q2 = c.rollout(dt=0.001, start=None, goal=None, tau=1.0)   # start/goal: 4x4 or (p, q)
 
+Closed loop: ``state = d.initial_state(); state = d.step(state, dt, tau, coupling)``.
+Batch fit: ``d.fit_batch(t, Y[B, T, n_dims])``. Sequences: :class:`DMPSequence`.
 Parameters of every model as a plain dict: ``model.get_params()`` / ``Class.from_params(d)``
-(keys documented in ``dmp._dmp``, ``dmp._orientation_dmp`` and ``dmp._cartesian_dmp``).
+(keys documented in ``dmp._dmp``, ``dmp._orientation_dmp`` and ``dmp._cartesian_dmp``);
+:func:`model_from_params` dispatches on ``"kind"``.
+
+Default formulation ``"hoffmann2009"``: the seed's ``(g - y0)`` scaling degenerates for motions
+that end where they start (drinking) and amplifies goal changes (see ``dmp._dmp``).
 """
 
+from typing import Any
+
 from dmp._canonical_system import ALPHA_X_DEFAULT, alpha_x_for_final_phase, phase
+from dmp._cartesian_dmp import CartesianDMP, CartesianState, split_pose, transforms
 from dmp._derivatives import derivatives, local_polynomial
 from dmp._dmp import DMP, FORMULATIONS, METHODS, DMPState
 from dmp._forcing_term import basis_matrix, centers, widths
+from dmp._orientation_dmp import OrientationDMP, OrientationState
+from dmp._sequence import DMPSequence
+
+
+def model_from_params(p: dict[str, Any]) -> DMP | OrientationDMP | CartesianDMP:
+    """Build the model that ``get_params()`` described, by its ``"kind"``."""
+    kind = p.get("kind")
+    if kind == "position":
+        return DMP.from_params(p)
+    if kind == "orientation":
+        return OrientationDMP.from_params(p)
+    if kind == "cartesian":
+        return CartesianDMP.from_params(p)
+    raise ValueError(f"unknown DMP kind {kind!r}")
+
 
 __all__ = [
     "ALPHA_X_DEFAULT",
     "DMP",
     "FORMULATIONS",
     "METHODS",
+    "CartesianDMP",
+    "CartesianState",
+    "DMPSequence",
     "DMPState",
+    "OrientationDMP",
+    "OrientationState",
     "alpha_x_for_final_phase",
     "basis_matrix",
     "centers",
     "derivatives",
     "local_polynomial",
+    "model_from_params",
     "phase",
+    "split_pose",
+    "transforms",
     "widths",
 ]

@@ -1,0 +1,389 @@
+"""Orientation DMP (Ude, Nemec, Petric & Morimoto 2014), rotation-matrix and quaternion forms.
+
+Equations (normalized time ``s = tau t / T``, ``' = d/ds``; ``eta`` is the angular velocity
+in the fixed frame, in rad per unit ``s``)::
+
+    eta' = alpha_z (beta_z e - eta) + f_0(x),      e = log(R_g R^T)  (= 2 log(q_g * conj(q)))
+    R'   = [eta]x R                               (q' = 1/2 eta * q)
+    "ijspeert2013" (the seed, Ude 2014):  f_0 = D_0 (sum psi w / sum psi) x,
+                                         D_0 = diag(log(R_g R_0^T))
+    "hoffmann2009" (default, the same reasoning as for position):
+                                         f_0 = -K e_0 x + K (sum psi w / sum psi) x,
+                                         e_0 = log(R_g R_0^T), K = alpha_z beta_z
+
+The seed's ``D_0`` scaling has the same defect as ``(g - y0)``: a rotation whose start and
+goal agree about an axis (or, as in drinking, overall) cannot be represented.
+
+Integration: a second-order Runge-Kutta-Munthe-Kaas (Heun) step on SO(3)/S^3 -- every update
+of the rotation is an exponential map, ``R <- exp([h (eta + eta~)/2]x) R``, so the rotation never
+leaves SO(3) (to rounding; the matrix form also applies one Newton step of the polar
+decomposition, ``R <- R (3 I - R^T R) / 2``, so rounding does not accumulate over long runs).
+The matrix form (``form="matrix"``, the seed's) and the quaternion form (``"quaternion"``, the
+default and faster) run the same algorithm in the two representations and agree to rounding.
+``log`` never uses ``arccos`` (``dmp._so3``). Demonstrations are made sign-continuous first, so
+sign-flipped quaternions give the same model.
+
+Parameters (``get_params`` / ``from_params``): ``"kind": "orientation"``, ``"formulation"``,
+``"n_basis"``, ``"alpha_z"``, ``"beta_z"``, ``"alpha_x"``, ``"width_rule"``, ``"overlap"``,
+``"method"`` ("ridge" | "lwr"), ``"regularization"``, ``"centers"`` (N,), ``"widths"`` (N,),
+``"weights"`` (3, N), ``"q0"`` (4,) and ``"goal"`` (4,) quaternions (x, y, z, w),
+``"omega0"`` (3,) start angular velocity (rad/s), ``"duration"`` T (s).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from dmp._canonical_system import ALPHA_X_DEFAULT, phase
+from dmp._dmp import DMP, FORMULATIONS
+from dmp._forcing_term import basis_matrix, gaussians
+from dmp._so3 import (
+    matrix_from_quat,
+    quat_canonical,
+    quat_conj,
+    quat_continuous,
+    quat_from_matrix,
+    quat_log,
+    quat_mul,
+    quat_normalize,
+    so3_exp,
+    so3_log,
+)
+
+
+@dataclass
+class OrientationState:
+    """Closed-loop state: normalized time, quaternion (x, y, z, w), angular velocity (rad/s)."""
+
+    s: float
+    q: np.ndarray
+    omega: np.ndarray
+    q0: np.ndarray
+    goal: np.ndarray
+
+
+def _quat_arg(q: Any, default: np.ndarray, name: str) -> np.ndarray:
+    if q is None:
+        return default.copy()
+    a = np.asarray(q, dtype=float)
+    if a.shape == (3, 3):
+        return quat_from_matrix(a)
+    if a.shape != (4,):
+        raise ValueError(f"{name} must be a quaternion (x, y, z, w) or a 3x3 matrix, got {a.shape}")
+    return quat_canonical(quat_normalize(a))
+
+
+class OrientationDMP:
+    """Orientation DMP on one phase (Ude et al. 2014). Parameters as :class:`dmp.DMP`."""
+
+    def __init__(
+        self,
+        n_basis: int = 50,
+        formulation: str = "hoffmann2009",
+        alpha_z: float = 25.0,
+        beta_z: float | None = None,
+        alpha_x: float = ALPHA_X_DEFAULT,
+        width_rule: str = "overlap",
+        overlap: float = 0.5,
+        method: str = "ridge",
+        regularization: float = 1e-10,
+        derivative_window: int = 7,
+        derivative_order: int = 3,
+    ) -> None:
+        if formulation not in FORMULATIONS:
+            raise ValueError(f"formulation must be one of {FORMULATIONS}, got {formulation!r}")
+        if method not in ("ridge", "lwr"):
+            raise ValueError(f"orientation method must be 'ridge' or 'lwr', got {method!r}")
+        self._lin = DMP(
+            3, n_basis, formulation, alpha_z, beta_z, alpha_x, width_rule, overlap, method,
+            regularization, derivative_window, derivative_order,
+        )
+        self.n_basis = self._lin.n_basis
+        self.formulation = formulation
+        self.alpha_z, self.beta_z, self.alpha_x = self._lin.alpha_y, self._lin.beta_y, alpha_x
+        self.width_rule, self.overlap = width_rule, float(overlap)
+        self.method, self.regularization = method, float(regularization)
+        self.centers, self.widths = self._lin.centers, self._lin.widths
+        self.weights = np.zeros((3, self.n_basis))
+        self.q0 = np.array([0.0, 0.0, 0.0, 1.0])
+        self.goal = np.array([0.0, 0.0, 0.0, 1.0])
+        self.omega0 = np.zeros(3)
+        self.duration = 1.0
+
+    @property
+    def K(self) -> float:
+        """Stiffness ``alpha_z beta_z``."""
+        return self.alpha_z * self.beta_z
+
+    def fit(self, t: np.ndarray, Q: np.ndarray) -> OrientationDMP:
+        """Learn from sample times ``t`` (T,) and quaternions ``Q`` (T, 4) (x, y, z, w)."""
+        t = np.asarray(t, dtype=float)
+        Q = np.asarray(Q, dtype=float)
+        if Q.shape != (t.size, 4):
+            raise ValueError(f"expected Q ({t.size}, 4), got {Q.shape}")
+        self._lin._check_demo(t, Q[:, :3])
+        Q = quat_continuous(Q)
+        T = float(t[-1] - t[0])
+        s = (t - t[0]) / T
+        lin = self._lin
+        lin.centers, lin.widths = self.centers, self.widths
+        from dmp._derivatives import local_polynomial
+
+        qs, qd, qdd = local_polynomial(s, Q, lin.derivative_window, lin.derivative_order)
+        qs = qs / np.linalg.norm(qs, axis=1, keepdims=True)
+        cq = quat_conj(qs)
+        eta = 2.0 * quat_mul(qd, cq)[:, :3]
+        etad = 2.0 * quat_mul(qdd, cq)[:, :3]
+        q0, qg = Q[0], Q[-1]
+        e = quat_log(quat_mul(qg, quat_conj(qs)))
+        e0 = quat_log(quat_mul(qg, quat_conj(q0)))
+        x = phase(s, self.alpha_x)
+        K = self.K
+        extra = etad - self.alpha_z * (self.beta_z * e - eta)
+        if self.formulation == "hoffmann2009":
+            F = (extra + K * np.outer(x, e0)) / K
+            bad = np.zeros(3, bool)
+        else:
+            bad = e0 == 0
+            with np.errstate(divide="ignore", invalid="ignore"):
+                F = np.where(bad, 0.0, extra / np.where(bad, 1.0, e0))
+            if bad.any():
+                warnings.warn(
+                    "ijspeert2013 (Ude D_0 scaling): goal rotation equals the start about an "
+                    "axis; that component cannot be represented (weights 0); use hoffmann2009",
+                    RuntimeWarning,
+                    stacklevel=2,
+                )
+        if self.method == "ridge":
+            W = lin._design(s)["solve"](F[None])[0]
+        else:
+            psi = gaussians(x, self.centers, self.widths)
+            sx = x[:, None] * psi
+            W = (sx.T @ F).T / (x[:, None] * sx).sum(axis=0)
+        W[bad] = 0.0
+        self.weights = W
+        self.q0, self.goal = q0.copy(), qg.copy()
+        self.omega0 = eta[0] / T
+        self.duration = T
+        return self
+
+    def _forcing(self, s: np.ndarray, q0: np.ndarray, qg: np.ndarray) -> np.ndarray:
+        """``f_0(x(s))`` (n, 3)."""
+        x = phase(s, self.alpha_x)
+        F = basis_matrix(x, self.centers, self.widths) @ self.weights.T
+        e0 = quat_log(quat_mul(qg, quat_conj(q0)))
+        if self.formulation == "hoffmann2009":
+            return self.K * F - self.K * np.outer(x, e0)
+        return F * e0
+
+    def rollout(
+        self,
+        dt: float = 0.001,
+        start: Any = None,
+        goal: Any = None,
+        tau: float = 1.0,
+        duration: float | None = None,
+        start_velocity: np.ndarray | None = None,
+        form: str = "quaternion",
+        return_velocity: bool = False,
+    ):
+        """Open-loop rollout on ``t_k = k dt`` over ``[0, T / tau]``.
+
+        ``start``/``goal``: quaternion (x, y, z, w) or 3x3 matrix. ``form``: "quaternion"
+        (returns Q (n, 4)) or "matrix" (the seed's form; returns R (n, 3, 3)).
+        """
+        if not dt > 0:
+            raise ValueError(f"dt must be > 0, got {dt}")
+        tau = self._lin._tau(tau, duration) if duration is None else self.duration / duration
+        q0 = _quat_arg(start, self.q0, "start")
+        qg = _quat_arg(goal, self.goal, "goal")
+        k = tau / self.duration
+        eta0 = self.omega0 * self.duration if start_velocity is None else (
+            np.asarray(start_velocity, dtype=float).reshape(3) / k
+        )
+        n = math.ceil(self.duration / tau / dt - 1e-9) + 1
+        t = np.arange(n) * dt
+        h = dt * k
+        F = self._forcing(np.arange(n) * h, q0, qg)
+        if form == "quaternion":
+            Q, E = _integrate_quat(q0, qg, eta0, F, h, self.alpha_z, self.beta_z)
+        elif form == "matrix":
+            Q, E = _integrate_matrix(q0, qg, eta0, F, h, self.alpha_z, self.beta_z)
+        else:
+            raise ValueError(f"form must be 'quaternion' or 'matrix', got {form!r}")
+        if return_velocity:
+            return t, Q, E * k
+        return t, Q
+
+    def initial_state(self, start: Any = None, goal: Any = None) -> OrientationState:
+        """State at ``s = 0`` for :meth:`step`."""
+        q0 = _quat_arg(start, self.q0, "start")
+        return OrientationState(0.0, q0.copy(), self.omega0.copy(), q0,
+                                _quat_arg(goal, self.goal, "goal"))
+
+    def step(
+        self, state: OrientationState, dt: float, tau: float = 1.0,
+        coupling: np.ndarray | None = None,
+    ) -> OrientationState:
+        """Advance by ``dt`` s (one RKMK-Heun step). ``coupling``: angular acceleration
+        (rad/s^2) added to ``eta'`` and held over the step; ``state.q`` may be measured."""
+        if not dt > 0 or not tau > 0:
+            raise ValueError("dt and tau must be > 0")
+        k = tau / self.duration
+        h = dt * k
+        F = self._forcing(np.array([state.s, state.s + h]), state.q0, state.goal)
+        if coupling is not None:
+            F = F + np.asarray(coupling, dtype=float) / (k * k)
+        Q, E = _integrate_quat(
+            quat_normalize(state.q), state.goal, state.omega / k, F, h, self.alpha_z, self.beta_z
+        )
+        return OrientationState(state.s + h, Q[1], E[1] * k, state.q0, state.goal)
+
+    def get_params(self) -> dict[str, Any]:
+        """Plain-dict parameters (module docstring); arrays are copies."""
+        return {
+            "kind": "orientation",
+            "formulation": self.formulation,
+            "n_basis": self.n_basis,
+            "alpha_z": self.alpha_z,
+            "beta_z": self.beta_z,
+            "alpha_x": self.alpha_x,
+            "width_rule": self.width_rule,
+            "overlap": self.overlap,
+            "method": self.method,
+            "regularization": self.regularization,
+            "centers": self.centers.copy(),
+            "widths": self.widths.copy(),
+            "weights": self.weights.copy(),
+            "q0": self.q0.copy(),
+            "goal": self.goal.copy(),
+            "omega0": self.omega0.copy(),
+            "duration": float(self.duration),
+        }
+
+    @classmethod
+    def from_params(cls, p: dict[str, Any]) -> OrientationDMP:
+        """Inverse of :meth:`get_params` (entries may have been changed)."""
+        if p.get("kind", "orientation") != "orientation":
+            raise ValueError(f"not an orientation DMP: kind {p.get('kind')!r}")
+        n = int(p["n_basis"])
+        o = cls(
+            n, str(p.get("formulation", "hoffmann2009")), float(p["alpha_z"]), float(p["beta_z"]),
+            float(p["alpha_x"]), str(p.get("width_rule", "overlap")), float(p.get("overlap", 0.5)),
+            str(p.get("method", "ridge")), float(p.get("regularization", 1e-10)),
+        )
+
+        def arr(name: str, shape: tuple[int, ...]) -> np.ndarray:
+            a = np.array(p[name], dtype=float)
+            if a.size != math.prod(shape):
+                raise ValueError(f"{name} must have shape {shape}, got {a.shape}")
+            return a.reshape(shape)
+
+        if "centers" in p:
+            o.centers = o._lin.centers = arr("centers", (n,))
+        if "widths" in p:
+            o.widths = o._lin.widths = arr("widths", (n,))
+        o.weights = arr("weights", (3, n))
+        o.q0 = arr("q0", (4,))
+        o.goal = arr("goal", (4,))
+        o.omega0 = arr("omega0", (3,)) if "omega0" in p else np.zeros(3)
+        o.duration = float(p["duration"])
+        if not o.duration > 0:
+            raise ValueError(f"duration must be > 0, got {o.duration}")
+        return o
+
+
+def _integrate_quat(q0, qg, eta0, F, h, az, bz):
+    """RKMK-Heun in quaternion form, plain-float inner loop (the fast path)."""
+    n = F.shape[0]
+    out = np.empty((n, 4))
+    outE = np.empty((n, 3))
+    gx, gy, gz, gw = (float(v) for v in qg)
+    x, y, z, w = (float(v) for v in q0)
+    ex, ey, ez = (float(v) for v in eta0)
+    Fl = F.tolist()
+    sqrt, atan2, sin, cos = math.sqrt, math.atan2, math.sin, math.cos
+    azbz = az * bz
+
+    def log_goal(x, y, z, w):
+        # e = 2 log(q_g * conj(q)), shortest arc
+        rx = -gw * x + gx * w - gy * z + gz * y
+        ry = -gw * y + gx * z + gy * w - gz * x
+        rz = -gw * z - gx * y + gy * x + gz * w
+        rw = gw * w + gx * x + gy * y + gz * z
+        if rw < 0:
+            rx, ry, rz, rw = -rx, -ry, -rz, -rw
+        nv = sqrt(rx * rx + ry * ry + rz * rz)
+        if nv < 1e-6 * rw:
+            f = 2.0 / rw * (1.0 - (nv / rw) ** 2 / 3.0)
+        else:
+            f = 2.0 * atan2(nv, rw) / nv
+        return rx * f, ry * f, rz * f
+
+    def expmul(vx, vy, vz, x, y, z, w):
+        # exp(v) * q
+        th = sqrt(vx * vx + vy * vy + vz * vz)
+        k = 0.5 - th * th / 48.0 if th < 1e-4 else sin(0.5 * th) / th
+        ax, ay, az_, aw = vx * k, vy * k, vz * k, cos(0.5 * th)
+        return (
+            aw * x + ax * w + ay * z - az_ * y,
+            aw * y - ax * z + ay * w + az_ * x,
+            aw * z + ax * y - ay * x + az_ * w,
+            aw * w - ax * x - ay * y - az_ * z,
+        )
+
+    for i in range(n):
+        out[i] = (x, y, z, w)
+        outE[i] = (ex, ey, ez)
+        if i == n - 1:
+            break
+        f0, f1 = Fl[i], Fl[i + 1]
+        lx, ly, lz = log_goal(x, y, z, w)
+        a1x = azbz * lx - az * ex + f0[0]
+        a1y = azbz * ly - az * ey + f0[1]
+        a1z = azbz * lz - az * ez + f0[2]
+        px, py, pz, pw = expmul(h * ex, h * ey, h * ez, x, y, z, w)
+        tx, ty, tz = ex + h * a1x, ey + h * a1y, ez + h * a1z
+        lx, ly, lz = log_goal(px, py, pz, pw)
+        a2x = azbz * lx - az * tx + f1[0]
+        a2y = azbz * ly - az * ty + f1[1]
+        a2z = azbz * lz - az * tz + f1[2]
+        hh = 0.5 * h
+        x, y, z, w = expmul(hh * (ex + tx), hh * (ey + ty), hh * (ez + tz), x, y, z, w)
+        nq = 1.0 / sqrt(x * x + y * y + z * z + w * w)
+        x, y, z, w = x * nq, y * nq, z * nq, w * nq
+        ex, ey, ez = ex + hh * (a1x + a2x), ey + hh * (a1y + a2y), ez + hh * (a1z + a2z)
+    return out, outE
+
+
+def _integrate_matrix(q0, qg, eta0, F, h, az, bz):
+    """The same RKMK-Heun step on rotation matrices (the seed's form; reference)."""
+    n = F.shape[0]
+    Rg = matrix_from_quat(qg)
+    R = matrix_from_quat(q0)
+    eta = np.array(eta0, dtype=float)
+    outR = np.empty((n, 3, 3))
+    outE = np.empty((n, 3))
+    eye3 = np.eye(3)
+
+    def acc(R, eta, f):
+        return az * (bz * so3_log(Rg @ R.T) - eta) + f
+
+    for i in range(n):
+        outR[i] = R
+        outE[i] = eta
+        if i == n - 1:
+            break
+        a1 = acc(R, eta, F[i])
+        Rp = so3_exp(h * eta) @ R
+        et = eta + h * a1
+        a2 = acc(Rp, et, F[i + 1])
+        R = so3_exp(0.5 * h * (eta + et)) @ R
+        R = R @ (3.0 * eye3 - R.T @ R) * 0.5
+        eta = eta + 0.5 * h * (a1 + a2)
+    return outR, outE
