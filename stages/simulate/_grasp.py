@@ -48,10 +48,15 @@ def _hold(plan: SegmentPlan, n: int) -> tuple[np.ndarray, ...]:
 
 def build_schedule(reach: SegmentPlan, transport: SegmentPlan, dt: float,
                    close_time: float = 1.0, hold_time: float = 1.0,
-                   finger_speed: float = 2.0) -> Schedule:
-    """Concatenate the phases into per-step references."""
+                   finger_speed: float = 2.0, multiple_of: int = 1) -> Schedule:
+    """Concatenate the phases into per-step references.
+
+    The hold is lengthened by less than ``multiple_of`` steps so that the episode is a whole
+    number of record periods (the last record falls on the record grid).
+    """
     n_close = round(close_time / dt)
     n_hold = round(hold_time / dt)
+    n_hold += (-(len(reach.q) + n_close + len(transport.q) + n_hold)) % multiple_of
     parts = [
         (reach.q, reach.qd, reach.qdd, reach.P, reach.R),
         _hold(reach, n_close),

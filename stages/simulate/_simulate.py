@@ -170,11 +170,12 @@ def simulate(primitives: Mapping[str, Primitive] | Sequence[Primitive],
                          cp.tau, cp.speed_margin)
     transport = plan_segment(cp.transport_label, transport_dmp, kin, reach.q[-1],
                              (reach.P[-1], reach.R[-1]), (pl, Rg), dt, cp.tau, cp.speed_margin)
-    sched = build_schedule(reach, transport, dt, cp.close_time, cp.hold_time, cp.finger_speed)
+    every = max(1, round(1.0 / (cp.record_rate * dt)))
+    sched = build_schedule(reach, transport, dt, cp.close_time, cp.hold_time, cp.finger_speed,
+                           every)
     t_plan = time.perf_counter() - t_wall0
 
     ctl = JointController(scene, cp.mode, Gains(cp.kp, cp.kd, cp.kv))
-    every = max(1, round(1.0 / (cp.record_rate * dt)))
     frame_every = max(1, round(1.0 / (cp.render_fps * dt))) if cp.render else 0
     rest_height = float(bottle_pose(scene)[0][2])
     rec: dict[str, list] = {k: [] for k in (

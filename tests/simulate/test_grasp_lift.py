@@ -1,0 +1,77 @@
+"""Grasp and lift the bottle from Cartesian primitives under computed-torque control."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from stages.errors import InputError
+from stages.simulate import MAX_VELOCITY, ControlParams, SceneParams, simulate
+from tests.simulate._minjerk import MinimumJerk
+
+PRIMS = {"reach": MinimumJerk(1.0), "transport": MinimumJerk(1.0)}
+
+
+@pytest.fixture(scope="module")
+def torque_run():
+    return simulate(PRIMS, SceneParams(), ControlParams())
+
+
+def _assert_grasped_and_lifted(r):
+    m = r.metrics
+    assert m["lifted_height_m"] >= 0.15
+    assert m["fingers_on_bottle_at_end"] >= 2
+    assert m["success"] == 1.0
+    # held through the whole transport and hold (hold_time = 1 s at least)
+    assert m["held_duration_s"] >= 1.0
+    assert m["tracking_rms_mm"] <= 5.0
+
+
+def test_grasps_and_lifts_with_computed_torque(torque_run):
+    r = torque_run
+    _assert_grasped_and_lifted(r)
+    # the bottle rises with the hand: lift 0.2 m minus in-hand slip (a few mm)
+    assert r.metrics["lifted_height_m"] == pytest.approx(0.2, abs=0.01)
+    assert r.metrics["slip_mm"] < 10.0
+    # time scaling keeps the commanded joint speeds at <= 80 % of the Jaco's limits
+    assert r.metrics["max_joint_speed_ratio_ref"] <= 0.8 + 1e-3
+    assert r.info["tau_reach"] < 1.0  # a 1 s reach is too fast for the Jaco: slowed down
+    # effort = applied torques, within the peak torques
+    assert np.all(np.abs(r.effort[:, :6]) <= [30.5] * 3 + [6.8] * 3)
+
+
+def test_record_is_100_hz_and_consistent(torque_run):
+    r = torque_run
+    np.testing.assert_allclose(np.diff(r.t), 0.01, atol=1e-12)
+    n = len(r.t)
+    for a in (r.q, r.qd, r.effort):
+        assert a.shape == (n, 9)
+    assert r.ee_orientation.shape == (n, 4) and r.bottle_orientation.shape == (n, 4)
+    np.testing.assert_allclose(np.linalg.norm(r.ee_orientation, axis=1), 1.0, atol=1e-9)
+    # the ee target ends at the raised grasp pose
+    np.testing.assert_allclose(r.target_position[-1], r.info["lift_position"], atol=1e-3)
+    assert np.all(np.abs(r.qd_ref) <= MAX_VELOCITY)
+
+
+def test_deterministic_bit_identical(torque_run):
+    r2 = simulate(PRIMS, SceneParams(), ControlParams())
+    for name in ("q", "qd", "effort", "ee_position", "bottle_position", "bottle_orientation",
+                 "q_ref", "gripper"):
+        np.testing.assert_array_equal(getattr(torque_run, name), getattr(r2, name), err_msg=name)
+    assert torque_run.metrics == r2.metrics
+
+
+def test_velocity_mode_also_lifts():
+    r = simulate(PRIMS, SceneParams(bottle_xy=(0.62, -0.08)), ControlParams(mode="velocity"))
+    _assert_grasped_and_lifted(r)
+    np.testing.assert_allclose(r.effort[:, :6].max() <= 30.5, True)
+
+
+def test_bottle_out_of_reach_is_an_input_error():
+    with pytest.raises(InputError, match="out of reach"):
+        simulate(PRIMS, SceneParams(bottle_xy=(0.35, 0.0)))
+
+
+def test_missing_primitive_label():
+    with pytest.raises(InputError, match="'transport'"):
+        simulate({"reach": PRIMS["reach"]})
