@@ -44,7 +44,7 @@ What this module adds to the seed, and why:
   ~0) the point is refitted explicitly without itself.  The LOO error is the mean over
   demonstrations of the squared residual summed over outputs, each output divided by its
   spread (so that DMP weights, goals in metres and durations in seconds count alike; constant
-  outputs count zero).
+  outputs count zero), or, when the caller gives one, r_i^T M r_i with an output metric M.
 """
 
 from __future__ import annotations
@@ -125,7 +125,7 @@ class LWR:
         self.bandwidths = bws
 
     # ------------------------------------------------------------------ fitting
-    def fit(self, X: np.ndarray, Y: np.ndarray) -> LWR:
+    def fit(self, X: np.ndarray, Y: np.ndarray, output_metric: np.ndarray | None = None) -> LWR:
         """Store the library (X, Y) and choose bandwidth / regularization.
 
         Parameters
@@ -134,6 +134,11 @@ class LWR:
             Task parameters of the n demonstrations.
         Y : ndarray, shape (n, p) or (n,)
             What is predicted (e.g. a whole DMP parameter vector per demonstration).
+        output_metric : ndarray, shape (p, p), optional
+            PSD matrix M of the leave-one-out criterion mean_i r_i^T M r_i (r_i the held-out
+            residual of demonstration i).  Default diag(1 / s_j^2) (s_j the spread of output j;
+            0 for constant outputs).  A caller that knows what an output error costs (e.g. the
+            trajectory error a DMP parameter error causes) passes it here.
         """
         X = _as_2d(X, "X")
         Y = _as_2d(Y, "Y")
@@ -158,6 +163,12 @@ class LWR:
                 raise ValueError("metric must be positive semi-definite")
         self.base_metric_ = base
         self.output_scale_ = _spread(Y)
+        if output_metric is not None:
+            output_metric = np.asarray(output_metric, dtype=float)
+            if output_metric.shape != (Y.shape[1], Y.shape[1]):
+                raise ValueError(f"output_metric must be ({Y.shape[1]}, {Y.shape[1]}), "
+                                 f"got {output_metric.shape}")
+        self.output_metric_ = output_metric
         regs = np.atleast_1d(np.asarray(self.regularization, dtype=float))
         bws = self.bandwidths if self.bandwidth == "loo" else np.array([float(self.bandwidth)])
         best = None
@@ -191,6 +202,8 @@ class LWR:
 
     def _loo(self, D: np.ndarray, lam: float) -> float:
         resid = self._loo_residuals(D, lam)
+        if self.output_metric_ is not None:
+            return float(np.mean(np.einsum("ij,jk,ik->i", resid, self.output_metric_, resid)))
         sc = self.output_scale_
         nz = sc > 0
         if not nz.any():
@@ -279,6 +292,7 @@ class LWR:
             obj.bandwidth_ = float(params["bandwidth"])
             obj.regularization_ = float(params["regularization"])
             obj.loo_error_ = float(params["loo_error"])
+            obj.output_metric_ = None
         except KeyError as e:
             raise ValueError(f"LWR parameters lack {e.args[0]!r}") from None
         if X.shape[0] != Y.shape[0] or obj.output_scale_.size != Y.shape[1]:

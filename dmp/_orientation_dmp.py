@@ -18,6 +18,11 @@ Integration: a second-order Runge-Kutta-Munthe-Kaas (Heun) step on SO(3)/S^3 -- 
 of the rotation is an exponential map, ``R <- exp([h (eta + eta~)/2]x) R``, so the rotation never
 leaves SO(3) (to rounding; the matrix form also applies one Newton step of the polar
 decomposition, ``R <- R (3 I - R^T R) / 2``, so rounding does not accumulate over long runs).
+Steps longer than ``H_MAX = 1/500`` of the movement are split into equal substeps, so the
+result hardly depends on the output ``dt`` (global error O(h^2)).
+Fitting: the forcing term from local-polynomial derivatives of the (sign-continuous)
+quaternions, then ``refine`` Gauss-Newton passes against the demonstrated rotations
+(:meth:`OrientationDMP._refine`), which remove the derivative estimation bias.
 The matrix form (``form="matrix"``, the seed's) and the quaternion form (``"quaternion"``, the
 default and faster) run the same algorithm in the two representations and agree to rounding.
 ``log`` never uses ``arccos`` (``dmp._so3``). Demonstrations are made sign-continuous first, so
@@ -25,8 +30,8 @@ sign-flipped quaternions give the same model.
 
 Parameters (``get_params`` / ``from_params``): ``"kind": "orientation"``, ``"formulation"``,
 ``"n_basis"``, ``"alpha_z"``, ``"beta_z"``, ``"alpha_x"``, ``"width_rule"``, ``"overlap"``,
-``"method"`` ("ridge" | "lwr"), ``"regularization"``, ``"centers"`` (N,), ``"widths"`` (N,),
-``"weights"`` (3, N), ``"q0"`` (4,) and ``"goal"`` (4,) quaternions (x, y, z, w),
+``"method"`` ("ridge" | "lwr"), ``"regularization"``, ``"refine"`` (int), ``"centers"`` (N,),
+``"widths"`` (N,), ``"weights"`` (3, N), ``"q0"`` (4,) and ``"goal"`` (4,) quaternions (x, y, z, w),
 ``"omega0"`` (3,) start angular velocity (rad/s), ``"duration"`` T (s).
 """
 
@@ -40,6 +45,7 @@ from typing import Any
 import numpy as np
 
 from dmp._canonical_system import ALPHA_X_DEFAULT, phase
+from dmp._derivatives import is_uniform, local_polynomial
 from dmp._dmp import DMP, FORMULATIONS
 from dmp._forcing_term import basis_matrix, gaussians
 from dmp._so3 import (
@@ -54,6 +60,9 @@ from dmp._so3 import (
     so3_exp,
     so3_log,
 )
+
+#: longest internal integration step, in normalized time (500 steps per movement)
+H_MAX = 1.0 / 500.0
 
 
 @dataclass
@@ -94,6 +103,7 @@ class OrientationDMP:
         regularization: float = 1e-10,
         derivative_window: int = 7,
         derivative_order: int = 3,
+        refine: int = 2,
     ) -> None:
         if formulation not in FORMULATIONS:
             raise ValueError(f"formulation must be one of {FORMULATIONS}, got {formulation!r}")
@@ -103,6 +113,13 @@ class OrientationDMP:
             3, n_basis, formulation, alpha_z, beta_z, alpha_x, width_rule, overlap, method,
             regularization, derivative_window, derivative_order,
         )
+        self._traj = DMP(
+            3, n_basis, formulation, alpha_z, beta_z, alpha_x, width_rule, overlap, "trajectory",
+            regularization,
+        )
+        if int(refine) < 0:
+            raise ValueError(f"refine must be >= 0, got {refine}")
+        self.refine = int(refine)
         self.n_basis = self._lin.n_basis
         self.formulation = formulation
         self.alpha_z, self.beta_z, self.alpha_x = self._lin.alpha_y, self._lin.beta_y, alpha_x
@@ -132,8 +149,6 @@ class OrientationDMP:
         s = (t - t[0]) / T
         lin = self._lin
         lin.centers, lin.widths = self.centers, self.widths
-        from dmp._derivatives import local_polynomial
-
         qs, qd, qdd = local_polynomial(s, Q, lin.derivative_window, lin.derivative_order)
         qs = qs / np.linalg.norm(qs, axis=1, keepdims=True)
         cq = quat_conj(qs)
@@ -170,7 +185,31 @@ class OrientationDMP:
         self.q0, self.goal = q0.copy(), qg.copy()
         self.omega0 = eta[0] / T
         self.duration = T
+        if self.refine and is_uniform(s):
+            self._refine(s, Q, e0, bad)
         return self
+
+    def _refine(self, s: np.ndarray, Q: np.ndarray, e0: np.ndarray, bad: np.ndarray) -> None:
+        """Gauss-Newton refinement of the weights against the demonstrated rotations.
+
+        Linearized about the rollout, a rotation error ``dtheta`` (``q = exp(dtheta) q_r``)
+        obeys the transformation system's spring-damper, ``dtheta'' = -K dtheta - D dtheta' +
+        scale * dF``, to first order; so the weight correction that removes the residual
+        ``log(q_demo * conj(q_r))`` is the position DMP's trajectory-level solve of it.
+        Each pass costs one rollout on the demonstration grid.
+        """
+        traj = self._traj
+        traj.centers, traj.widths = self.centers, self.widths
+        design = traj._design(s)
+        scale = self.K if self.formulation == "hoffmann2009" else np.where(bad, 1.0, e0)
+        n = s.size
+        dt = self.duration / (n - 1)
+        for _ in range(self.refine):
+            _, Qr = self.rollout(dt=dt)
+            d = quat_log(quat_mul(Q, quat_conj(Qr[:n])))
+            dW = design["solve"](d[None])[0] / np.reshape(scale, (-1, 1))
+            dW[bad] = 0.0
+            self.weights = self.weights + dW
 
     def _forcing(self, s: np.ndarray, q0: np.ndarray, qg: np.ndarray) -> np.ndarray:
         """``f_0(x(s))`` (n, 3)."""
@@ -209,13 +248,16 @@ class OrientationDMP:
         n = math.ceil(self.duration / tau / dt - 1e-9) + 1
         t = np.arange(n) * dt
         h = dt * k
-        F = self._forcing(np.arange(n) * h, q0, qg)
+        m = max(1, math.ceil(h / H_MAX - 1e-9))
+        F = self._forcing(np.arange((n - 1) * m + 1) * (h / m), q0, qg)
         if form == "quaternion":
-            Q, E = _integrate_quat(q0, qg, eta0, F, h, self.alpha_z, self.beta_z)
+            Q, E = _integrate_quat(q0, qg, eta0, F, h / m, self.alpha_z, self.beta_z)
         elif form == "matrix":
-            Q, E = _integrate_matrix(q0, qg, eta0, F, h, self.alpha_z, self.beta_z)
+            Q, E = _integrate_matrix(q0, qg, eta0, F, h / m, self.alpha_z, self.beta_z)
         else:
             raise ValueError(f"form must be 'quaternion' or 'matrix', got {form!r}")
+        if m > 1:
+            Q, E = Q[::m], E[::m]
         if return_velocity:
             return t, Q, E * k
         return t, Q
@@ -236,13 +278,15 @@ class OrientationDMP:
             raise ValueError("dt and tau must be > 0")
         k = tau / self.duration
         h = dt * k
-        F = self._forcing(np.array([state.s, state.s + h]), state.q0, state.goal)
+        m = max(1, math.ceil(h / H_MAX - 1e-9))
+        F = self._forcing(state.s + np.arange(m + 1) * (h / m), state.q0, state.goal)
         if coupling is not None:
             F = F + np.asarray(coupling, dtype=float) / (k * k)
         Q, E = _integrate_quat(
-            quat_normalize(state.q), state.goal, state.omega / k, F, h, self.alpha_z, self.beta_z
+            quat_normalize(state.q), state.goal, state.omega / k, F, h / m, self.alpha_z,
+            self.beta_z,
         )
-        return OrientationState(state.s + h, Q[1], E[1] * k, state.q0, state.goal)
+        return OrientationState(state.s + h, Q[-1], E[-1] * k, state.q0, state.goal)
 
     def get_params(self) -> dict[str, Any]:
         """Plain-dict parameters (module docstring); arrays are copies."""
@@ -257,6 +301,7 @@ class OrientationDMP:
             "overlap": self.overlap,
             "method": self.method,
             "regularization": self.regularization,
+            "refine": self.refine,
             "centers": self.centers.copy(),
             "widths": self.widths.copy(),
             "weights": self.weights.copy(),
@@ -276,6 +321,7 @@ class OrientationDMP:
             n, str(p.get("formulation", "hoffmann2009")), float(p["alpha_z"]), float(p["beta_z"]),
             float(p["alpha_x"]), str(p.get("width_rule", "overlap")), float(p.get("overlap", 0.5)),
             str(p.get("method", "ridge")), float(p.get("regularization", 1e-10)),
+            refine=int(p.get("refine", 2)),
         )
 
         def arr(name: str, shape: tuple[int, ...]) -> np.ndarray:
