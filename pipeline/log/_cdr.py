@@ -29,7 +29,7 @@ _SIZES = {
     "int64": 8, "uint64": 8, "float64": 8,
 }
 _FORMATS = {
-    "bool": "u1", "byte": "u1", "char": "u1", "int8": "i1", "uint8": "u1",
+    "bool": "u1", "byte": "i1", "char": "u1", "int8": "i1", "uint8": "u1",
     "int16": "<i2", "uint16": "<u2", "int32": "<i4", "uint32": "<u4", "float32": "<f4",
     "int64": "<i8", "uint64": "<u8", "float64": "<f8",
 }

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import zstandard
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
 from rosbags.typesys import get_types_from_msg, get_typestore
@@ -83,14 +84,15 @@ def _describe(exc: BaseException) -> str:
         return "corrupt MCAP file (a record length is impossible)"
     if "crc" in str(exc).lower():
         return "corrupt MCAP file (checksum mismatch)"
-    if isinstance(exc, zlib.error) or "zstd" in str(exc).lower() or "lz4" in str(exc).lower():
+    if isinstance(exc, (zlib.error, zstandard.ZstdError)) or "lz4" in str(exc).lower():
         return "corrupt MCAP file (a compressed chunk does not decompress)"
     text = " ".join(str(exc).split())
     return f"corrupt MCAP file ({name}: {text})" if text else f"corrupt MCAP file ({name})"
 
 
 _LOW_LEVEL = (McapError, struct.error, EOFError, ValueError, KeyError, IndexError, OverflowError,
-              UnicodeDecodeError, zlib.error, RuntimeError, TypeError, AssertionError)
+              UnicodeDecodeError, zlib.error, RuntimeError, TypeError, AssertionError,
+              zstandard.ZstdError)
 
 
 class LogReader:
@@ -211,7 +213,7 @@ class LogReader:
             try:
                 reader = make_reader(f, validate_crcs=True)
                 for schema, channel, message in reader.iter_messages(
-                    topics=wanted, start_time=start_ns, end_time=end_ns, log_time_order=True
+                    topics=wanted, starting_at=start_ns, ending_before=end_ns, log_time_order=True
                 ):
                     msgtype = schema.name if schema is not None else ""
                     yield channel.topic, msgtype, int(message.log_time), message.data

@@ -1,0 +1,52 @@
+# imitate: make demo | make test | make bench | make lint | make install | make lock | make data
+SHELL := /bin/bash
+PYTHON ?= $(shell command -v python3.11 || command -v python3)
+VENV := .venv
+BIN := $(VENV)/bin
+LOCK := requirements.lock
+STAMP := $(VENV)/.installed
+BENCH_STAMP := $(VENV)/.installed-bench
+export MUJOCO_GL ?= egl
+
+.PHONY: install demo test bench lint lock data clean
+
+install: $(STAMP)
+
+$(STAMP): pyproject.toml $(LOCK)
+	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -c $(LOCK) -e '.[dev]'
+	@touch $@
+
+$(BENCH_STAMP): $(STAMP)
+	$(BIN)/python -m pip install --quiet -c $(LOCK) -e '.[dev,bench]'
+	@touch $@
+
+demo: install
+	$(BIN)/imitate synth out/demo/synth
+	$(BIN)/imitate run data/demo.toml --jobs 2
+
+test: install
+	$(BIN)/python -m pytest -q
+
+bench: $(BENCH_STAMP)
+	@set -e; for b in benchmarks/bench_*.py; do echo "== $$b"; $(BIN)/python $$b; done
+
+lint: install
+	$(BIN)/ruff check .
+
+# Refresh the pinned versions: a clean venv, the newest releases the project admits, frozen.
+lock:
+	rm -rf .venv-lock
+	$(PYTHON) -m venv .venv-lock
+	.venv-lock/bin/python -m pip install --quiet --upgrade pip
+	.venv-lock/bin/python -m pip install --quiet -e '.[dev,bench,cluster]'
+	.venv-lock/bin/python -m pip freeze --exclude-editable | grep -v '^imitate' > $(LOCK)
+	rm -rf .venv-lock
+	@echo "wrote $(LOCK)"
+
+data: install
+	$(BIN)/python -m pipeline.registry fetch
+
+clean:
+	rm -rf out .pytest_cache .ruff_cache

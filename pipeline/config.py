@@ -1,0 +1,178 @@
+"""Pipeline configs (``imitate run PIPELINE.toml``) and the graph of stages they describe.
+
+A config names the demonstrations and each stage's parameters::
+
+    [pipeline]
+    name = "demo"
+    out = "../out/demo"            # output folder, relative to this file (``--out`` overrides)
+    stages = ["ingest", "mirror", "fit"]   # default: all six
+
+    [ingest]                       # parameters of every ingest node
+    format = "vicon-csv"
+
+    [[demo]]
+    name = "grasp_00"
+    path = "synth/grasp_00.csv"   # relative to this file; ${IMITATE_DATA_DIR} and ~ expand
+    body = "RHAN"                  # any other key: an ingest parameter for this demo
+    task = { bottle = [0.45, 0.10, 0.0] }   # task parameters (generalize)
+    fit = { n_basis = 40 }         # per-demo parameters of a later per-demo stage
+
+    [simulate]
+    bottles = [[0.5, 0.0], [0.45, 0.1]]     # one simulate node per bottle position
+
+Per demonstration: ingest -> mirror -> fit; across them: generalize (all fits) -> simulate (per
+bottle) -> evaluate (everything). Each node writes ``<out>/<stage>/<name>.mcap``.
+"""
+
+from __future__ import annotations
+
+import os
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from pipeline.datadir import DATA_ENV, data_dir
+from pipeline.steps import STAGES
+from stages.errors import InputError
+
+PER_DEMO = ("ingest", "mirror", "fit")
+DEMO_KEYS = {"name", "path", "task", *PER_DEMO}
+
+
+@dataclass
+class Node:
+    """One stage run: its inputs (upstream node ids and files), parameters and output file."""
+
+    id: str
+    stage: str
+    params: dict[str, Any]
+    output: Path
+    upstream: list[str] = field(default_factory=list)
+    files: list[Path] = field(default_factory=list)
+
+
+@dataclass
+class Graph:
+    """Nodes in a topological order (every node after its upstream nodes)."""
+
+    name: str
+    out: Path
+    nodes: dict[str, Node]
+
+    def inputs_of(self, node: Node) -> list[Path]:
+        """The files a node reads: its own files, then its upstream nodes' outputs."""
+        return [*node.files, *(self.nodes[u].output for u in node.upstream)]
+
+    def downstream(self, node_id: str) -> set[str]:
+        """Every node that depends on ``node_id``, directly or not."""
+        out: set[str] = set()
+        for n in self.nodes.values():
+            if node_id in n.upstream or out.intersection(n.upstream):
+                out.add(n.id)
+        return out
+
+
+def _expand(value: str, base: Path) -> Path:
+    env = dict(os.environ)
+    env.setdefault(DATA_ENV, os.fspath(data_dir()))
+    text = os.path.expanduser(value)
+    for key, val in env.items():
+        text = text.replace(f"${{{key}}}", val)
+    path = Path(text)
+    return path if path.is_absolute() else base / path
+
+
+def load_graph(config_path: str | os.PathLike[str], out: str | os.PathLike[str] | None = None
+               ) -> Graph:
+    """Parse a pipeline config into its :class:`Graph` (InputError for a bad config)."""
+    cfg_name = os.fspath(config_path)
+    path = Path(config_path)
+    try:
+        cfg = tomllib.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InputError(cfg_name, "no such file") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise InputError(cfg_name, f"not valid TOML ({exc})") from None
+    base = path.resolve().parent
+    known = {"pipeline", "demo", *STAGES}
+    unknown = sorted(set(cfg) - known)
+    if unknown:
+        raise InputError(cfg_name, f"unknown section(s) {', '.join(unknown)} "
+                                   f"(known: {', '.join(sorted(known))})")
+    meta = cfg.get("pipeline", {})
+    stages = list(meta.get("stages", STAGES))
+    bad = [s for s in stages if s not in STAGES]
+    if bad:
+        raise InputError(cfg_name, f"unknown stage(s) {', '.join(bad)}")
+    out_dir = Path(out) if out is not None else _expand(str(meta.get("out", "out")), base)
+    demos = cfg.get("demo", [])
+    if not isinstance(demos, list) or not demos:
+        raise InputError(cfg_name, "no [[demo]] entries")
+    nodes: dict[str, Node] = {}
+    names: set[str] = set()
+    fits: list[str] = []
+    tasks: list[Any] = []
+    for i, demo in enumerate(demos):
+        if "path" not in demo:
+            raise InputError(cfg_name, f"[[demo]] #{i + 1} has no path")
+        name = str(demo.get("name") or Path(demo["path"]).stem)
+        if name in names:
+            raise InputError(cfg_name, f"two demonstrations are called {name!r}")
+        names.add(name)
+        src = _expand(str(demo["path"]), base)
+        prev: str | None = None
+        for stage in PER_DEMO:
+            if stage not in stages:
+                continue
+            params = dict(cfg.get(stage, {}))
+            if stage == "ingest":
+                params.update({k: v for k, v in demo.items() if k not in DEMO_KEYS})
+                for key in ("segments",):  # file parameters relative to the config
+                    if isinstance(params.get(key), str) and params[key] not in ("auto", "none"):
+                        params[key] = os.fspath(_expand(params[key], base))
+            params.update(demo.get(stage, {}))
+            node = Node(f"{stage}:{name}", stage, params, out_dir / stage / f"{name}.mcap")
+            if prev is None:
+                if stage != "ingest":
+                    raise InputError(cfg_name, f"stage {stage} needs ingest before it")
+                node.files = [src]
+            else:
+                node.upstream = [prev]
+            nodes[node.id] = node
+            prev = node.id
+        if prev is not None and prev.startswith("fit:"):
+            fits.append(prev)
+            tasks.append(demo.get("task"))
+    last_library = fits
+    if "generalize" in stages:
+        if not fits:
+            raise InputError(cfg_name, "generalize needs fit")
+        params = dict(cfg.get("generalize", {}))
+        if any(t is not None for t in tasks):
+            params["tasks"] = tasks
+        node = Node("generalize", "generalize", params, out_dir / "generalize.mcap",
+                    upstream=list(fits))
+        nodes[node.id] = node
+        last_library = [node.id]
+    sims: list[str] = []
+    if "simulate" in stages:
+        if not last_library:
+            raise InputError(cfg_name, "simulate needs fit or generalize")
+        params = dict(cfg.get("simulate", {}))
+        bottles = params.pop("bottles", None)
+        variants = [None] if bottles is None else list(bottles)
+        for k, bottle in enumerate(variants):
+            p = dict(params)
+            if bottle is not None:
+                p["bottle"] = list(bottle)
+            node_id = "simulate" if bottle is None else f"simulate:{k:02d}"
+            out_name = "simulate.mcap" if bottle is None else f"simulate/{k:02d}.mcap"
+            nodes[node_id] = Node(node_id, "simulate", p, out_dir / out_name,
+                                  upstream=[last_library[0]])
+            sims.append(node_id)
+    if "evaluate" in stages:
+        params = dict(cfg.get("evaluate", {}))
+        nodes["evaluate"] = Node("evaluate", "evaluate", params, out_dir / "evaluate.mcap",
+                                 upstream=[n for n in nodes])
+    return Graph(str(meta.get("name", path.stem)), out_dir, nodes)

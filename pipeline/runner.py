@@ -1,0 +1,235 @@
+"""The DAG runner behind ``imitate run PIPELINE.toml``.
+
+Nodes run once their upstream nodes are done. Before a node runs, its provenance is computed from
+its parameters and the sha256 of its input files (upstream outputs included); when its output
+exists with the same ``cache_key`` it is *cached* and not run. Because outputs are
+byte-identical for identical inputs, a change reruns exactly the nodes downstream of it whose
+inputs really changed. Independent nodes run in parallel worker processes (``jobs``), or on a
+Dask cluster (``executor="dask"``); outputs are identical whichever executor ran them, since
+every node is the same :func:`pipeline.steps.run_step` call.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import multiprocessing
+import os
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from pipeline.config import Graph, Node
+from pipeline.log import LogReader
+from pipeline.steps import provenance_for, run_step, step_module
+from stages.errors import InputError
+
+
+@dataclass
+class NodeResult:
+    """What happened to one node: ``ran``, ``cached``, ``failed`` or ``skipped``."""
+
+    node: str
+    status: str
+    seconds: float = 0.0
+    summary: str = ""
+    error: BaseException | None = None
+
+
+def _execute(stage: str, inputs: list[str], output: str, params: dict[str, Any]
+             ) -> tuple[str, float]:
+    """Run one node (in a worker process or a Dask worker); returns (summary, seconds)."""
+    start = time.perf_counter()
+    summary = run_step(stage, inputs, output, params)
+    return summary, time.perf_counter() - start
+
+
+def cached_key(path: Path) -> str | None:
+    """The cache_key recorded in an existing output, or None."""
+    if not path.is_file():
+        return None
+    try:
+        prov = LogReader(path).provenance
+    except InputError:
+        return None
+    return None if prov is None else prov.cache_key
+
+
+class _Executor:
+    """Local execution: inline for one job, a process pool for more."""
+
+    def __init__(self, jobs: int) -> None:
+        self.jobs = max(1, jobs)
+        self.pool: cf.ProcessPoolExecutor | None = None
+        if self.jobs > 1:
+            self.pool = cf.ProcessPoolExecutor(
+                max_workers=self.jobs, mp_context=multiprocessing.get_context("spawn")
+            )
+
+    @property
+    def slots(self) -> int:
+        return self.jobs
+
+    def submit(self, fn: Callable[..., Any], *args: Any) -> cf.Future:
+        if self.pool is None:
+            fut: cf.Future = cf.Future()
+            try:
+                fut.set_result(fn(*args))
+            except BaseException as exc:
+                fut.set_exception(exc)
+            return fut
+        return self.pool.submit(fn, *args)
+
+    def wait_any(self, futures: list[Any]) -> set[Any]:
+        done, _ = cf.wait(futures, return_when=cf.FIRST_COMPLETED)
+        return set(done)
+
+    @staticmethod
+    def result(fut: Any) -> Any:
+        return fut.result()
+
+    def close(self) -> None:
+        if self.pool is not None:
+            self.pool.shutdown(wait=True, cancel_futures=True)
+
+
+class _DaskExecutor(_Executor):
+    """dask.distributed: a given scheduler, or a LocalCluster of ``jobs`` worker processes."""
+
+    def __init__(self, jobs: int, scheduler: str | None) -> None:
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError:
+            raise InputError(None, "--executor dask needs the cluster extra "
+                                   "(pip install 'imitate[cluster]')") from None
+        self.jobs = max(1, jobs)
+        self.pool = None
+        self.cluster = None
+        if scheduler is None:
+            self.cluster = LocalCluster(n_workers=self.jobs, threads_per_worker=1,
+                                        processes=True, dashboard_address=None,
+                                        host="127.0.0.1")
+            self.client = Client(self.cluster)
+        else:
+            try:
+                self.client = Client(scheduler, timeout=20)
+            except OSError as exc:
+                raise InputError(None, f"cannot reach the Dask scheduler {scheduler} "
+                                       f"({exc})") from None
+        workers = len(self.client.scheduler_info().get("workers", {})) or self.jobs
+        self._slots = max(1, workers)
+
+    @property
+    def slots(self) -> int:
+        return self._slots
+
+    def submit(self, fn: Callable[..., Any], *args: Any) -> Any:
+        return self.client.submit(fn, *args, pure=False)
+
+    def wait_any(self, futures: list[Any]) -> set[Any]:
+        from distributed import wait
+
+        done, _ = wait(futures, return_when="FIRST_COMPLETED")
+        return set(done)
+
+    def close(self) -> None:
+        self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+
+
+class _Progress:
+    """A one-line progress bar on stderr, only when stderr is a terminal."""
+
+    def __init__(self, total: int) -> None:
+        self.total = total
+        self.done = 0
+        self.on = sys.stderr.isatty()
+
+    def step(self) -> None:
+        self.done += 1
+        if self.on:
+            width = 30
+            filled = int(width * self.done / max(self.total, 1))
+            sys.stderr.write(f"\r[{'#' * filled}{'.' * (width - filled)}] "
+                             f"{self.done}/{self.total}")
+            if self.done == self.total:
+                sys.stderr.write("\n")
+            sys.stderr.flush()
+
+
+def run_graph(
+    graph: Graph,
+    jobs: int = 1,
+    force: bool = False,
+    executor: str = "local",
+    scheduler: str | None = None,
+    report: Callable[[NodeResult], None] | None = None,
+) -> list[NodeResult]:
+    """Run every node of ``graph``; returns one result per node in completion order.
+
+    Raises
+    ------
+    InputError
+        Before anything runs, when a stage of the graph is not implemented yet.
+    """
+    for stage in sorted({n.stage for n in graph.nodes.values()}):
+        step_module(stage)  # NotImplementedStage stops the run before it starts
+    results: dict[str, NodeResult] = {}
+    pending = dict(graph.nodes)
+    running: dict[Any, tuple[Node, float]] = {}
+    progress = _Progress(len(pending))
+    ex: _Executor = _DaskExecutor(jobs, scheduler) if executor == "dask" else _Executor(jobs)
+
+    def finish(res: NodeResult) -> None:
+        results[res.node] = res
+        progress.step()
+        if report is not None:
+            report(res)
+
+    try:
+        while pending or running:
+            for node_id in list(pending):
+                node = pending[node_id]
+                ups = [results.get(u) for u in node.upstream]
+                if any(u is None for u in ups):
+                    continue
+                if any(u.status in ("failed", "skipped") for u in ups):
+                    del pending[node_id]
+                    finish(NodeResult(node_id, "skipped", summary="an upstream stage failed"))
+                    continue
+                if len(running) >= ex.slots:
+                    break
+                del pending[node_id]
+                inputs = graph.inputs_of(node)
+                start = time.perf_counter()
+                try:
+                    prov, _ = provenance_for(node.stage, inputs, node.params)
+                except InputError as exc:
+                    finish(NodeResult(node_id, "failed", summary=exc.line(), error=exc))
+                    continue
+                if not force and cached_key(node.output) == prov.cache_key:
+                    finish(NodeResult(node_id, "cached", time.perf_counter() - start))
+                    continue
+                node.output.parent.mkdir(parents=True, exist_ok=True)
+                fut = ex.submit(_execute, node.stage, [os.fspath(p) for p in inputs],
+                                os.fspath(node.output), node.params)
+                running[fut] = (node, start)
+            if not running:
+                continue
+            for fut in ex.wait_any(list(running)):
+                node, start = running.pop(fut)
+                try:
+                    summary, _ = ex.result(fut)
+                    finish(NodeResult(node.id, "ran", time.perf_counter() - start, summary))
+                except InputError as exc:
+                    finish(NodeResult(node.id, "failed", time.perf_counter() - start,
+                                      exc.line(), exc))
+                except Exception as exc:
+                    finish(NodeResult(node.id, "failed", time.perf_counter() - start,
+                                      f"{type(exc).__name__}: {exc}", exc))
+    finally:
+        ex.close()
+    return list(results.values())
