@@ -28,7 +28,7 @@ import numpy as np
 from stages.errors import InputError
 from stages.ingest._raw import PoseRecording
 
-__all__ = ["read_bag", "sniff_bag"]
+__all__ = ["read_bag", "sniff_bag", "sniff_mcap"]
 
 _MAGIC = {b"#ROSBAG V2.0": ".bag", b"\x89MCAP0\r\n": ".mcap", b"SQLite format 3\x00": ".db3"}
 _POSE_TYPES = {
@@ -38,6 +38,11 @@ _POSE_TYPES = {
     "nav_msgs/msg/Odometry": "pose.pose",
 }
 _TF_TYPE = "tf2_msgs/msg/TFMessage"
+
+
+def sniff_mcap(head: bytes) -> bool:
+    """True when ``head`` starts with the MCAP magic (an MCAP file, e.g. an imitate log)."""
+    return head.startswith(b"\x89MCAP0\r\n")
 
 
 def sniff_bag(head: bytes) -> bool:

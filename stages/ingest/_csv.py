@@ -210,7 +210,8 @@ def read_csv(
     rate : float, optional
         Sample rate in Hz; required when the file has no time column, else it must agree.
     units : str, optional
-        Length unit of x, y, z: ``"m"`` (default), ``"cm"`` or ``"mm"``.
+        Length unit of x, y, z: ``"m"`` (the default, assumed), ``"cm"`` or ``"mm"``. Positions
+        are returned in this unit (``PoseRecording.units``); ingest converts them to metres.
     time_unit : str
         Unit of the time column: ``"s"``, ``"ms"``, ``"us"`` or ``"ns"``.
 
@@ -301,9 +302,8 @@ def read_csv(
         rate_out = rate
 
     position = orientation = None
-    scale = {"m": 1.0, "cm": 0.01, "mm": 0.001}[units or "m"]
     if has_pose:
-        position = np.stack([col(found[k]) for k in ("x", "y", "z")], axis=1) * scale
+        position = np.stack([col(found[k]) for k in ("x", "y", "z")], axis=1)
         if found["qx"]:
             q = np.stack([col(found[k]) for k in ("qx", "qy", "qz", "qw")], axis=1)
             norm = np.linalg.norm(q, axis=1)
@@ -335,7 +335,7 @@ def read_csv(
         orientation=orientation,
         joint_names=list(joint_cols or []),
         joints=joint_values,
-        units="m",
+        units=units or "m",
         units_source="option" if units else "inferred",
         frames=np.arange(n),
         rate=rate_out,
@@ -346,7 +346,7 @@ def read_csv(
             "columns": {k: v for k, v in found.items() if v},
             "euler": euler if found["roll"] and not found["qx"] else None,
             "degrees": degrees,
-            "length_unit": units or "m (assumed)",
+            "length_unit": units or "m (assumed: a generic CSV has no unit field)",
             "time": found["t"] or f"rows at {rate:g} Hz",
         },
     )

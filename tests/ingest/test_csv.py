@@ -99,7 +99,8 @@ def test_column_mapping_units_and_joints(tmp_path):
         time_unit="ms",
     )
     np.testing.assert_allclose(rec.t, t - t[0], atol=1e-9)
-    np.testing.assert_allclose(rec.position, P, atol=1e-9)
+    assert rec.units == "mm" and rec.units_source == "option"  # ingest scales to metres
+    np.testing.assert_allclose(rec.position, P * 1000, atol=1e-9)
     np.testing.assert_allclose(rec.orientation, Q, atol=1e-9)
     assert rec.joint_names == ["elbow", "wrist"]
     np.testing.assert_allclose(rec.joints, np.radians(J), atol=1e-12)
