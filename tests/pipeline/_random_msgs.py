@@ -43,7 +43,8 @@ def random_message(msgtype: str, rng: np.random.Generator, depth: int = 0) -> An
             values[name] = random_message(spec, rng, depth + 1)
         else:
             (et, es), length = spec
-            n = length if nodetype == Nodetype.ARRAY else int(rng.integers(0, 4 if depth < 3 else 1))
+            most = 4 if depth < 3 else 1
+            n = length if nodetype == Nodetype.ARRAY else int(rng.integers(0, most))
             if et == Nodetype.BASE and es[0] != "string":
                 values[name] = np.array([_base(rng, es[0]) for _ in range(n)], dtype=_NP[es[0]])
             elif et == Nodetype.BASE:
