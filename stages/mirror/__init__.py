@@ -1,0 +1,232 @@
+"""Mirror correction: demonstrations from either arm and any capture frame, in one body frame.
+
+:func:`mirror` takes an ingested :class:`~stages.demonstration.Demonstration` (frame ``capture``)
+and returns it
+
+1. right-handed (``handedness="left"`` negates ``flip_axis``; :mod:`._handedness`),
+2. reflected onto the target arm when the demonstrated arm differs (or when asked): positions
+   p' = M p + 2 d n, hand orientations R' = M R F, object orientations R' = M R M, left/right
+   marker names swapped (:mod:`._reflection`, :mod:`._plane`, :mod:`._arm`, :mod:`._sides`),
+3. expressed in the body frame built from the torso markers, x forward, y left, z up
+   (:mod:`._body_frame`); without torso markers the capture frame is kept and the info says so.
+
+Aperture, joint angles and segments are carried over unchanged (time does not change; joint
+angles are not reflected, the info says so). Every decision goes into ``info["mirror"]``, which
+the pipeline step writes into the output's provenance.
+
+Because the body frame is rebuilt from the reflected, renamed torso markers, the result in the
+body frame does not depend on which vertical mirror plane was used: for any plane with a
+horizontal normal the composition is exactly the reflection y -> -y of the body frame.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from stages.demonstration import Demonstration
+from stages.errors import InputError
+from stages.mirror._arm import ARMS, REFLECT, check_choice, detect_arm, should_reflect
+from stages.mirror._body_frame import BodyFrame, estimate_body_frame, up_vector
+from stages.mirror._handedness import FLIP_AXES, HANDEDNESS, handedness_plane
+from stages.mirror._plane import Plane, estimate_sagittal_plane, parse_plane
+from stages.mirror._reflection import (
+    HAND_FLIPS,
+    matrix_to_quat,
+    reflect_points,
+    reflect_quaternions,
+    rotate_quaternions,
+)
+from stages.mirror._sides import mirror_names, side_and_mirror
+
+__all__ = ["DEFAULTS", "Plane", "check_params", "mirror"]
+
+#: every parameter of :func:`mirror` with its default
+DEFAULTS: dict[str, Any] = {
+    "plane": "auto",
+    "arm": "auto",
+    "target_arm": "right",
+    "handedness": "right",
+    "flip_axis": "z",
+    "reflect": "auto",
+    "up": "auto",
+    "body_frame": "auto",
+    "hand_flip": "auto",
+}
+BODY_FRAMES = ("auto", "torso", "capture")
+#: the info key ingest sets when the hand pose is a marker-cluster fit (stages/ingest/_cluster.py)
+CLUSTER_FIT_KEY = "fit_residual_filtered_rms_mm"
+
+
+def _map(
+    demo: Demonstration,
+    point: Callable[[np.ndarray], np.ndarray],
+    hand: Callable[[np.ndarray], np.ndarray],
+    obj: Callable[[np.ndarray], np.ndarray],
+    rename: dict[str, str] | None = None,
+) -> Demonstration:
+    """Apply a point map and orientation maps to every channel (renaming markers if asked)."""
+
+    def opt(f: Callable[[np.ndarray], np.ndarray], a: np.ndarray | None) -> np.ndarray | None:
+        return None if a is None else f(np.asarray(a, dtype=float))
+
+    rename = rename or {}
+    markers = {rename.get(k, k): point(np.asarray(v, dtype=float)) for k, v in demo.markers.items()}
+    return demo.replace(
+        position=opt(point, demo.position),
+        orientation=opt(hand, demo.orientation),
+        object_position=opt(point, demo.object_position),
+        object_orientation=opt(obj, demo.object_orientation),
+        markers=dict(sorted(markers.items())),
+    )
+
+
+def reflect_demo(demo: Demonstration, plane: Plane, hand_flip: str, rename: bool) -> Demonstration:
+    """Reflect every channel across ``plane`` (hand with ``hand_flip``, objects conjugated)."""
+    mapping = mirror_names(demo.markers) if rename else None
+    return _map(
+        demo,
+        lambda p: reflect_points(p, plane),
+        lambda q: reflect_quaternions(q, plane, hand_flip),
+        lambda q: reflect_quaternions(q, plane, "conjugate"),
+        mapping,
+    )
+
+
+def to_body_frame(demo: Demonstration, frame: BodyFrame) -> Demonstration:
+    """Express every channel in ``frame``: p_b = B (p - o), R_b = B R."""
+    qb = matrix_to_quat(frame.rotation)
+    return _map(
+        demo, frame.points, lambda q: rotate_quaternions(qb, q), lambda q: rotate_quaternions(qb, q)
+    )
+
+
+def _resolve_up(up: str, demo: Demonstration) -> tuple[np.ndarray, str]:
+    if up == "auto":
+        given = demo.info.get("up_axis")
+        if isinstance(given, str) and given:
+            return up_vector(given), f"{given} (from ingest)"
+        return up_vector("z"), "z (capture convention of Vicon, Qualisys and C3D)"
+    return up_vector(up), f"{up} (given)"
+
+
+def _resolve_hand_flip(hand_flip: str, demo: Demonstration) -> tuple[str, str]:
+    if hand_flip != "auto":
+        return hand_flip, f"{hand_flip} (given)"
+    given = demo.info.get("hand_frame_flip")
+    if isinstance(given, str) and given in HAND_FLIPS:
+        return given, f"{given} (from ingest's hand frame convention)"
+    if CLUSTER_FIT_KEY in demo.info:
+        return "z", "z (ingest's marker-cluster frame: z is the cross product of three markers)"
+    return "conjugate", "conjugate (R' = M R M: a frame measured in the capture's axes)"
+
+
+def check_params(params: dict[str, Any]) -> None:
+    """Raise InputError for an unknown parameter or a value outside its choices."""
+    unknown = sorted(set(params) - set(DEFAULTS))
+    if unknown:
+        raise InputError(None, f"unknown mirror parameter(s): {', '.join(unknown)}")
+    p = {**DEFAULTS, **params}
+    check_choice("--arm", p["arm"], ("auto", *ARMS))
+    check_choice("--target-arm", p["target_arm"], ARMS)
+    check_choice("--reflect", p["reflect"], REFLECT)
+    check_choice("--handedness", p["handedness"], HANDEDNESS)
+    check_choice("--flip-axis", p["flip_axis"], FLIP_AXES)
+    check_choice("--body-frame", p["body_frame"], BODY_FRAMES)
+    check_choice("--hand-flip", p["hand_flip"], ("auto", *HAND_FLIPS))
+    if p["up"] != "auto":
+        up_vector(p["up"])
+    parse_plane(p["plane"])
+
+
+def mirror(demo: Demonstration, **params: Any) -> Demonstration:
+    """Mirror-correct a demonstration into the body frame.
+
+    Parameters
+    ----------
+    demo : Demonstration
+        Usually ingest's output, frame ``capture``.
+    plane : str
+        ``auto`` (the sagittal plane from torso markers, made vertical), ``yz``, ``xz``, ``xy``
+        or ``NX,NY,NZ,D``, in the (right-handed) capture frame.
+    arm : {"auto", "left", "right"}
+        The demonstrated arm; ``auto`` decides as :func:`stages.mirror._arm.detect_arm` says.
+    target_arm : {"right", "left"}
+        The arm the demonstration should become.
+    reflect : {"auto", "always", "never"}
+        ``auto`` reflects when ``arm`` differs from ``target_arm``.
+    handedness : {"right", "left"}
+        The capture frame's handedness; ``left`` negates ``flip_axis`` first.
+    flip_axis : {"x", "y", "z"}
+    up : str
+        The capture's vertical (``x``, ``y``, ``z``, ``-x``, ...); ``auto`` takes
+        ``info["up_axis"]`` from ingest, else ``z``.
+    body_frame : {"auto", "torso", "capture"}
+        ``auto`` builds the body frame when torso markers exist, ``torso`` requires it,
+        ``capture`` keeps the capture frame.
+    hand_flip : {"auto", "conjugate", "x", "y", "z"}
+        The hand-frame convention of the reflection (see :mod:`stages.mirror._reflection`);
+        ``auto`` takes ``info["hand_frame_flip"]`` from ingest, else ``z`` for ingest's
+        marker-cluster frames (x to the first marker, z the normal of the first three: a
+        mirror-placed cluster on the other hand gives the same x, y mirrored and z negated),
+        else ``conjugate``.
+
+    Returns
+    -------
+    Demonstration
+        Frame ``body`` (``capture`` when no torso markers allowed a body frame), ``arm`` the
+        resulting arm, ``info["mirror"]`` the decisions.
+
+    Raises
+    ------
+    InputError
+        For an unknown parameter or value, or when ``auto`` choices cannot be made from the data.
+    """
+    check_params(params)
+    p = {**DEFAULTS, **params}
+    source = demo.source or None
+    explicit_plane = parse_plane(p["plane"])
+    info: dict[str, Any] = {"handedness": p["handedness"]}
+
+    hplane = handedness_plane(p["handedness"], p["flip_axis"])
+    if hplane is not None:
+        demo = reflect_demo(demo, hplane, "conjugate", rename=False)
+        info["handedness"] = f"left: negated {p['flip_axis']}"
+    up, info["up"] = _resolve_up(p["up"], demo)
+
+    arm, info["arm_decided"] = detect_arm(demo, p["arm"], up)
+    reflected = should_reflect(arm, p["target_arm"], p["reflect"])
+    info.update(arm_in=arm, reflected=reflected)
+    if reflected:
+        hand_flip, info["hand_flip"] = _resolve_hand_flip(p["hand_flip"], demo)
+        if explicit_plane is None:
+            plane, plane_info = estimate_sagittal_plane(demo.markers, up=up, source=source)
+        else:
+            plane, plane_info = explicit_plane, {"source": f"given ({p['plane']})"}
+        info["plane"] = {**plane.as_dict(), **plane_info}
+        renamed = {k: v for k, v in mirror_names(demo.markers).items() if k != v}
+        info["renamed_markers"] = len(renamed)
+        demo = reflect_demo(demo, plane, hand_flip, rename=True)
+        arm = "left" if arm == "right" else "right"
+        if demo.joints is not None:
+            info["joints"] = "carried over unchanged (joint angles are not reflected)"
+        sided = [s.label for s in demo.segments if side_and_mirror(s.label, [])[0] is not None]
+        if sided:
+            info["segments"] = "labels kept as they were: " + ", ".join(sided)
+    info["arm_out"] = arm
+
+    frame, frame_info = None, {"frame": "capture", "reason": "--body-frame capture"}
+    if p["body_frame"] != "capture":
+        frame, frame_info = estimate_body_frame(demo.markers, up, source)
+        if frame is None and p["body_frame"] == "torso":
+            raise InputError(source, "--body-frame torso: " + str(frame_info["reason"]))
+    info["body_frame"] = frame_info
+    if frame is not None:
+        demo = to_body_frame(demo, frame)
+    return demo.replace(
+        frame_id="body" if frame is not None else demo.frame_id,
+        arm=arm,
+        info={**demo.info, "mirror": info},
+    )

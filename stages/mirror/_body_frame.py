@@ -1,0 +1,149 @@
+"""The body frame: origin and axes from the demonstrator's torso (x forward, y left, z up).
+
+From the time-averaged torso markers (the same left/right pairs and midline markers as
+:mod:`stages.mirror._plane`) and the capture's vertical ``u``:
+
+    z = u
+    y = normalize(s - (s . z) z),     s = sum_k (L_k - R_k)     (the shoulder/hip line, level)
+    x = y x z                                                   (forward, right-handed)
+    origin = mean of the pair midpoints (L_k + R_k) / 2          (on the sagittal plane)
+
+and a capture point maps to the body frame as p_b = B (p - origin), B the matrix with rows x, y, z;
+an orientation as R_b = B R. The vertical is taken from the capture system (Vicon, Qualisys and C3D
+are z up, BVH y up) rather than from the torso: torso markers do not give a reliable vertical
+(in ue_adl the line from STRN to the shoulder clusters is 15-30 degrees from horizontal, because
+the sternum marker sits in front of and only a little below the shoulder clusters). A fixed frame
+for the whole demonstration (means over time) is used, not a per-sample torso frame, because a
+robot's base does not move with the demonstrator's trunk.
+
+Midline markers are used only as a check: a front marker (STRN, XIPH, CLAV, STER) should lie in
+front of the origin (x > 0) and a back marker (C7, T1, T8, T10, Back top) behind it; the result of
+the check goes into the info.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from stages.errors import InputError
+from stages.mirror._plane import _mean_position, torso_markers
+from stages.mirror._sides import stem_of
+
+UP_CHOICES = ("x", "y", "z", "-x", "-y", "-z")
+_FRONT = frozenset({"STRN", "STER", "STERNUM", "XIPH", "CLAV"})
+_BACK = frozenset({"C7", "T1", "T8", "T10", "BACKTOP"})
+
+
+@dataclass(frozen=True)
+class BodyFrame:
+    """A rigid frame: body coordinates p_b = rotation @ (p - origin).
+
+    Attributes
+    ----------
+    rotation : ndarray, shape (3, 3)
+        Rows are the body axes x (forward), y (left), z (up) in capture coordinates.
+    origin : ndarray, shape (3,)
+        The body origin in capture coordinates.
+    info : dict
+        What was used (markers, vertical, checks), for provenance.
+    """
+
+    rotation: np.ndarray
+    origin: np.ndarray
+    info: dict[str, Any] = field(default_factory=dict)
+
+    def points(self, p: np.ndarray) -> np.ndarray:
+        """Capture points (..., 3) in body coordinates."""
+        return (np.asarray(p, dtype=float) - self.origin) @ self.rotation.T
+
+
+def up_vector(up: str) -> np.ndarray:
+    """The unit vector of ``x``, ``y``, ``z``, ``-x``, ``-y`` or ``-z`` (``+`` allowed).
+
+    Raises
+    ------
+    InputError
+        For anything else.
+    """
+    s = str(up).strip().lower().lstrip("+")
+    if s not in UP_CHOICES:
+        raise InputError(None, f"--up must be one of {', '.join(UP_CHOICES)}, not {up!r}")
+    v = np.zeros(3)
+    v["xyz".index(s[-1])] = -1.0 if s.startswith("-") else 1.0
+    return v
+
+
+def estimate_body_frame(
+    markers: Mapping[str, np.ndarray], up: np.ndarray, source: str | None = None
+) -> tuple[BodyFrame | None, dict[str, Any]]:
+    """The body frame from torso markers, or None (and why) when there are none.
+
+    Parameters
+    ----------
+    markers : mapping of str to ndarray, shape (T, 3)
+        Marker trajectories in a right-handed capture frame; NaN samples are gaps.
+    up : ndarray, shape (3,)
+        The capture's vertical (unit).
+    source : str, optional
+        The input file, for error messages.
+
+    Returns
+    -------
+    frame : BodyFrame or None
+        None when no left/right pair of torso markers has samples.
+    info : dict
+        ``{"frame": "body", "pairs": ..., ...}`` or ``{"frame": "capture", "reason": ...}``.
+
+    Raises
+    ------
+    InputError
+        When the vertical is (nearly) along the torso's left-right line, so it cannot be the
+        vertical of that recording.
+    """
+    pairs, midline = torso_markers(markers)
+    if not pairs:
+        reason = (
+            "no left/right pair of torso markers (LSHO/RSHO, LeftShoulder/RightShoulder, "
+            "Back left/Back right, ...): kept the capture frame"
+        )
+        return None, {"frame": "capture", "reason": reason}
+    z = np.asarray(up, dtype=float) / np.linalg.norm(up)
+    lefts = np.array([_mean_position(markers[a]) for a, _ in pairs])
+    rights = np.array([_mean_position(markers[b]) for _, b in pairs])
+    s = (lefts - rights).sum(axis=0)
+    y = s - (s @ z) * z
+    if np.linalg.norm(y) < 0.5 * np.linalg.norm(s):  # the line is within 60 deg of the vertical
+        raise InputError(
+            source,
+            f"the vertical {np.round(z, 3).tolist()} is within 60 degrees of the torso's "
+            "left-right line: pass the capture's up axis with --up",
+        )
+    y /= np.linalg.norm(y)
+    x = np.cross(y, z)
+    rotation = np.vstack([x, y, z])
+    origin = ((lefts + rights) / 2.0).mean(axis=0)
+    tilt = float(np.degrees(np.arcsin(np.clip(abs(s @ z) / np.linalg.norm(s), 0.0, 1.0))))
+    checks = {}
+    names = list(markers)
+    for m in midline:
+        stem = stem_of(m, names)
+        ahead = float((_mean_position(markers[m]) - origin) @ x)
+        if stem in _FRONT:
+            checks[m] = "in front" if ahead > 0 else "BEHIND (expected in front)"
+        elif stem in _BACK:
+            checks[m] = "behind" if ahead < 0 else "IN FRONT (expected behind)"
+    info = {
+        "frame": "body",
+        "pairs": [list(p) for p in pairs],
+        "midline": midline,
+        "up": [float(v) for v in z],
+        "origin_capture": [float(v) for v in origin],
+        "rotation": [[float(v) for v in row] for row in rotation],
+        "left_right_line_tilt_deg": tilt,
+        "midline_checks": checks,
+    }
+    return BodyFrame(rotation, origin, info), info

@@ -1,0 +1,194 @@
+"""Reflection across a plane, for points, rotations and hand frames.
+
+A plane ``n . x = d`` (unit normal ``n``) reflects a point as
+
+    p' = M p + 2 d n,        M = I - 2 n n^T        (det M = -1, M = M^T = M^-1).
+
+A reflected rigid frame ``M R`` is left-handed. Two ways make it a proper rotation again, and
+which one is right depends on how the frame was defined:
+
+``conjugate`` (the default, R' = M R M)
+    The mirror image of the rotation R as an operation: if the frame is a rigid body whose
+    orientation is measured from a reference configuration expressed in the same axes as the world
+    (a marker cluster's Kabsch fit against its own first frame, a tracker that reports identity
+    when aligned with the room), then the mirrored body's markers ``M X_ref`` move by ``M R M``:
+    ``M (R X_ref + c) = (M R M)(M X_ref) + M c``. The hand-local axis that flips is the plane's
+    normal read in hand coordinates; in the body frame that is the hand's lateral axis y.
+``"x"``, ``"y"``, ``"z"`` (R' = M R F, F = I - 2 a a^T for the hand axis a)
+    For frames built from the hand's own anatomy or marker geometry (first axis along two
+    markers, second in their plane, third their cross product): a mirror-placed cluster on the
+    other hand gives the same first two axes mirrored and the third *negated*, so that axis is
+    the one to flip (``"z"`` for a cross-product third axis).
+
+Either way det R' = det M det R det F = (-1)(+1)(-1) = +1.
+
+Both are computed on quaternions exactly: ``-M = 2 n n^T - I`` is the rotation by pi about n,
+whose quaternion is the pure quaternion ``(n, 0)``, so
+
+    M R F = (-M) R (-F)   ->   q' = (n, 0) (x) q (x) (a, 0).
+
+This is linear in q (sign continuity over time is kept) and involutive: applying it twice gives
+``(n,0)(n,0) = -1`` on each side, so q'' = q to rounding (the test asserts 1e-12).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+HAND_FLIPS = ("conjugate", "x", "y", "z")
+_AXES = {"x": 0, "y": 1, "z": 2}
+
+
+@dataclass(frozen=True)
+class Plane:
+    """An affine plane ``normal . x = offset`` with a unit normal.
+
+    Attributes
+    ----------
+    normal : ndarray, shape (3,)
+        Unit normal. For an estimated sagittal plane it points from the right side to the left.
+    offset : float
+        Signed distance of the plane from the origin along ``normal`` (the ``d`` in n.x = d).
+    """
+
+    normal: np.ndarray
+    offset: float = 0.0
+
+    def __post_init__(self) -> None:
+        n = np.asarray(self.normal, dtype=float).reshape(3)
+        norm = float(np.linalg.norm(n))
+        if not np.isfinite(norm) or norm < 1e-12:
+            raise ValueError(f"plane normal {n.tolist()} has no direction")
+        object.__setattr__(self, "normal", n / norm)
+        object.__setattr__(self, "offset", float(self.offset) / norm)
+
+    @property
+    def matrix(self) -> np.ndarray:
+        """The linear part M = I - 2 n n^T (symmetric, orthogonal, det -1)."""
+        n = self.normal
+        return np.eye(3) - 2.0 * np.outer(n, n)
+
+    def signed_distance(self, points: np.ndarray) -> np.ndarray:
+        """``n . p - d`` for each point (positive on the side the normal points to)."""
+        return np.asarray(points, dtype=float) @ self.normal - self.offset
+
+    def as_dict(self) -> dict[str, object]:
+        """JSON-friendly description for provenance."""
+        return {"normal": [float(v) for v in self.normal], "offset": float(self.offset)}
+
+
+def reflect_points(points: np.ndarray, plane: Plane) -> np.ndarray:
+    """Reflect points across ``plane``: p' = p - 2 (n . p - d) n = M p + 2 d n.
+
+    Parameters
+    ----------
+    points : ndarray, shape (..., 3)
+        NaN rows (marker gaps) stay NaN.
+    plane : Plane
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+    """
+    p = np.asarray(points, dtype=float)
+    dist = p @ plane.normal - plane.offset
+    return p - 2.0 * dist[..., None] * plane.normal
+
+
+def quat_multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Hamilton product of quaternions in (x, y, z, w) order, broadcasting over leading axes."""
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    ax, ay, az, aw = np.moveaxis(a, -1, 0)
+    bx, by, bz, bw = np.moveaxis(b, -1, 0)
+    return np.stack(
+        [
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+            aw * bw - ax * bx - ay * by - az * bz,
+        ],
+        axis=-1,
+    )
+
+
+def _pure(v: np.ndarray) -> np.ndarray:
+    return np.array([v[0], v[1], v[2], 0.0])
+
+
+def hand_flip_axis(plane: Plane, hand_flip: str) -> np.ndarray:
+    """The hand-local unit axis ``a`` of F = I - 2 a a^T for a ``hand_flip`` convention."""
+    if hand_flip == "conjugate":
+        return plane.normal
+    if hand_flip in _AXES:
+        a = np.zeros(3)
+        a[_AXES[hand_flip]] = 1.0
+        return a
+    raise ValueError(f"hand_flip must be one of {', '.join(HAND_FLIPS)}, not {hand_flip!r}")
+
+
+def reflect_quaternions(q: np.ndarray, plane: Plane, hand_flip: str = "conjugate") -> np.ndarray:
+    """Reflect orientations: R' = M R F, computed as q' = (n, 0) (x) q (x) (a, 0).
+
+    Parameters
+    ----------
+    q : ndarray, shape (..., 4)
+        Unit quaternions (x, y, z, w) of frames in the plane's coordinates.
+    plane : Plane
+        Gives M = I - 2 n n^T.
+    hand_flip : {"conjugate", "x", "y", "z"}
+        Which hand-local axis F flips: ``"conjugate"`` uses F = M (R' = M R M), an axis name flips
+        that axis of the frame. See the module docstring for when each is right.
+
+    Returns
+    -------
+    ndarray, shape (..., 4)
+        Unit quaternions of proper rotations (det +1), sign-continuous where ``q`` was.
+    """
+    left = _pure(plane.normal)
+    right = _pure(hand_flip_axis(plane, hand_flip))
+    return quat_multiply(quat_multiply(left, q), right)
+
+
+def rotate_quaternions(q_frame: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Express orientations in a rotated frame: q' = q_frame (x) q (R' = R_frame R)."""
+    return quat_multiply(np.asarray(q_frame, dtype=float), q)
+
+
+def quat_to_matrix(q: np.ndarray) -> np.ndarray:
+    """Rotation matrices of unit quaternions (x, y, z, w), shape (..., 3, 3)."""
+    q = np.asarray(q, dtype=float)
+    x, y, z, w = np.moveaxis(q, -1, 0)
+    return np.stack(
+        [
+            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
+            np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
+            np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1),
+        ],
+        axis=-2,
+    )
+
+
+def matrix_to_quat(r: np.ndarray) -> np.ndarray:
+    """Unit quaternion (x, y, z, w) of one proper rotation matrix (Shepperd's method, w >= 0)."""
+    r = np.asarray(r, dtype=float)
+    tr = np.trace(r)
+    candidates = np.array([tr, r[0, 0], r[1, 1], r[2, 2]])
+    k = int(np.argmax(candidates))
+    if k == 0:
+        s = 2.0 * np.sqrt(1.0 + tr)
+        q = [(r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s, s / 4]
+    else:
+        i = k - 1
+        j, m = (i + 1) % 3, (i + 2) % 3
+        s = 2.0 * np.sqrt(1.0 + r[i, i] - r[j, j] - r[m, m])
+        v = np.zeros(3)
+        v[i] = s / 4
+        v[j] = (r[j, i] + r[i, j]) / s
+        v[m] = (r[m, i] + r[i, m]) / s
+        q = [*v, (r[m, j] - r[j, m]) / s]
+    out = np.asarray(q, dtype=float)
+    out /= np.linalg.norm(out)
+    return out if out[3] >= 0 else -out
