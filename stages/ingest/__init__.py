@@ -73,9 +73,11 @@ def ingest_file(
     if fmt == "auto":
         fmt = detect_format(path) or "auto"  # read_recording reports the undetectable case
     takes = reader_options(fmt) if fmt in READERS else set()
-    reader_opts = {k: v for k, v in params.items() if k in takes and v is not None}
-    clean = {k: v for k, v in params.items() if k in DEFAULTS}
-    unknown = set(params) - set(DEFAULTS) - takes
+    given = {k: v for k, v in params.items() if v is not None}
+    reader_opts = {k: v for k, v in given.items() if k in takes}
+    # a reader that converts units itself gets them; clean-up must not scale a second time
+    clean = {k: v for k, v in params.items() if k in DEFAULTS and not (k == "units" and k in takes)}
+    unknown = set(given) - set(DEFAULTS) - takes
     if unknown:
         raise InputError(path, f"option {sorted(unknown)[0]!r} does not apply to {fmt} files")
     rec = read_recording(path, fmt, **reader_opts)
@@ -86,6 +88,11 @@ def ingest_file(
         if labels is not None and rec.frames is not None:
             clean["segments"] = os.fspath(labels)
     demo = ingest(rec, clean)
+    seg = clean.get("segments")
+    if isinstance(seg, str) and seg not in ("auto", "none", "speed"):
+        import hashlib
+
+        demo.info["segments"]["sha256"] = hashlib.sha256(Path(seg).read_bytes()).hexdigest()
     demo.info["format"] = rec.info.get("format", fmt)
     demo.info["reader"] = {k: v for k, v in rec.info.items() if k != "format"}
     return demo

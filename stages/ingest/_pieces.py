@@ -109,6 +109,17 @@ def _cut_edges_and_gaps(
     return keep
 
 
+def _long_gap(t: np.ndarray, tracks: dict[str, np.ndarray], max_gap: float) -> str | None:
+    """A description of the first interior gap longer than ``max_gap``, or None."""
+    for name, x in tracks.items():
+        miss = ~np.isfinite(np.asarray(x, dtype=float)).all(axis=1)
+        for g in _gaps.interior(_gaps.find_gaps(miss), len(t)):
+            dur = _gaps.gap_duration(t, g)
+            if dur > max_gap + 1e-9:
+                return f"{name!r} has a {dur:.3g} s gap"
+    return None
+
+
 def _fill(t: np.ndarray, x: np.ndarray, keep: np.ndarray, method: str, quat: bool = False
           ) -> tuple[np.ndarray, list[_gaps.Gap]]:
     n = len(t)
@@ -184,6 +195,12 @@ def prepare_channels(
             pair = _select.aperture_pair(names, side)
             if pair and not all(np.isfinite(rec.markers[m]).all(axis=1).any() for m in pair):
                 pair = None
+            if pair:
+                long = _long_gap(t0, {m: rec.markers[m] for m in pair}, p["max_gap"])
+                if long:
+                    warnings.append(f"aperture {pair[0]}-{pair[1]} left out: {long} (give "
+                                    "aperture explicitly with a larger max_gap to keep it)")
+                    pair = None
         info["aperture"] = list(pair) if pair else "none"
         if pair:
             for m in pair:
