@@ -60,21 +60,29 @@ class JointController:
         self.mode = mode
         self.gains = gains or Gains()
         self._M = np.zeros((scene.model.nv, scene.model.nv))
-        self._ix = np.ix_(scene.arm_dof, scene.arm_dof)
+        a, v = scene.arm_qpos, scene.arm_dof
+        # the arm's joints are the first in the tree: contiguous addresses, so slices (views)
+        # instead of fancy indexing in the 500 Hz loop
+        if not (np.array_equal(a, np.arange(a[0], a[0] + 6))
+                and np.array_equal(v, np.arange(v[0], v[0] + 6))):
+            raise ValueError("arm joints must have contiguous qpos/dof addresses")
+        self._qs = slice(int(a[0]), int(a[0]) + 6)
+        self._vs = slice(int(v[0]), int(v[0]) + 6)
+        self._act = scene.arm_act
 
     def apply(self, q_ref: np.ndarray, qd_ref: np.ndarray, qdd_ref: np.ndarray) -> None:
         """Set the arm's ``ctrl`` for the current state (call between mj_step1 and mj_step2)."""
-        s, d, g = self.scene, self.scene.data, self.gains
-        q = d.qpos[s.arm_qpos]
-        qd = d.qvel[s.arm_dof]
+        d, g, vs = self.scene.data, self.gains, self._vs
+        q = d.qpos[self._qs]
+        qd = d.qvel[vs]
         if self.mode == "torque":
-            mujoco.mj_fullM(s.model, d, self._M)
+            mujoco.mj_fullM(self.scene.model, d, self._M)
             a = qdd_ref + g.kp * (q_ref - q) + g.kd * (qd_ref - qd)
-            tau = self._M[self._ix] @ a + d.qfrc_bias[s.arm_dof]
-            d.ctrl[s.arm_act] = np.clip(tau, -MAX_TORQUE, MAX_TORQUE)
+            tau = self._M[vs, vs] @ a + d.qfrc_bias[vs]
+            d.ctrl[self._act] = np.clip(tau, -MAX_TORQUE, MAX_TORQUE)
         else:
             u = qd_ref + g.kv * (q_ref - q)
-            d.ctrl[s.arm_act] = np.clip(u, -MAX_VELOCITY, MAX_VELOCITY)
+            d.ctrl[self._act] = np.clip(u, -MAX_VELOCITY, MAX_VELOCITY)
 
     def applied_torque(self) -> np.ndarray:
         """The generalized force the arm's actuators apply (N m), after the last ``mj_step2``."""

@@ -105,14 +105,18 @@ def plan_segment(label: str, primitive: Primitive, kin: ArmKinematics, q_start: 
     qs = (start[0], Rotation.from_matrix(start[1]).as_quat())
     qg = (goal[0], Rotation.from_matrix(goal[1]).as_quat())
     vmax = MAX_VELOCITY
-    for _ in range(6):
-        t, P, R = _rollout(primitive, dt, qs, qg, tau)
+    # first estimate the speed ratio on a 5x coarser rollout (joint speeds do not depend on the
+    # sampling), then plan at dt and refine tau until the ratio is within the margin
+    for i in range(6):
+        h = 5 * dt if i == 0 else dt
+        t, P, R = _rollout(primitive, h, qs, qg, tau)
         q, err = track(kin, P, R, q_start)
-        qd = np.gradient(q, dt, axis=0) if len(q) > 1 else np.zeros_like(q)
+        qd = np.gradient(q, h, axis=0) if len(q) > 1 else np.zeros_like(q)
         ratio = float(np.max(np.abs(qd) / vmax))
-        if ratio <= margin * 1.001:
+        if ratio > margin * 1.001:
+            tau *= margin / ratio
+        elif i > 0:
             break
-        tau *= margin / ratio
     else:
         raise InputError(None, f"{label}: could not time-scale the primitive below "
                          f"{margin:.0%} of the Jaco's joint speed limits")

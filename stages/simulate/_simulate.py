@@ -114,6 +114,16 @@ class SimResult:
     frame_times: list[float] = field(default_factory=list)
 
 
+def _continuous(Q: np.ndarray) -> np.ndarray:
+    """Quaternions (x, y, z, w) with signs made continuous over time (first one w >= 0)."""
+    Q = np.array(Q, dtype=float)
+    if Q[0, 3] < 0:
+        Q[0] = -Q[0]
+    flip = np.cumsum(np.einsum("ij,ij->i", Q[1:], Q[:-1]) < 0) % 2 == 1
+    Q[1:][flip] *= -1
+    return Q
+
+
 def _select(primitives: Mapping[str, Primitive] | Sequence[Primitive],
             cp: ControlParams) -> tuple[Primitive, Primitive]:
     if isinstance(primitives, Mapping):
@@ -197,7 +207,7 @@ def simulate(primitives: Mapping[str, Primitive] | Sequence[Primitive],
         rec["qd"].append(d.qvel[jv].copy())
         rec["effort"].append(d.actuator_force[acts].copy())
         rec["ee_p"].append(p)
-        rec["ee_q"].append(Rotation.from_matrix(R).as_quat())
+        rec["ee_q"].append(R)  # converted to quaternions in one batch after the loop
         i = min(k, sched.n_steps - 1)
         rec["target_p"].append(sched.P[i])
         rec["target_q"].append(target_q[i])
@@ -231,6 +241,8 @@ def simulate(primitives: Mapping[str, Primitive] | Sequence[Primitive],
     record(sched.n_steps)
     wall = time.perf_counter() - t_sim0 - t_render
     arr = {k: np.asarray(v) for k, v in rec.items()}
+    arr["ee_q"] = _continuous(Rotation.from_matrix(arr["ee_q"]).as_quat())
+    arr["target_q"] = _continuous(arr["target_q"])
     arr["q_arm"], arr["qd_arm"] = arr["q"][:, :6], arr["qd"][:, :6]
     metrics = _metrics.compute(arr, PHASES, every * dt, rest_height, MAX_VELOCITY)
     sim_time = sched.n_steps * dt
