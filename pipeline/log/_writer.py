@@ -44,6 +44,15 @@ def _stale_temps(target: Path) -> None:
             continue
 
 
+def _as_payload_list(payloads: Sequence[bytes] | np.ndarray) -> Sequence[bytes | memoryview]:
+    """Rows of an (N, size) uint8 array as zero-copy slices of one bytes object."""
+    if isinstance(payloads, np.ndarray):
+        size = payloads.shape[1]
+        view = memoryview(payloads.tobytes())
+        return [view[k : k + size] for k in range(0, len(view), size)]
+    return payloads
+
+
 class LogWriter:
     """An MCAP output log: ``ros2`` profile, CDR messages, ``ros2msg`` schemas, zstd chunks.
 
@@ -256,18 +265,14 @@ class LogWriter:
             )
             index = np.concatenate([np.arange(b[1].size) for b in self._batches])
             order = np.lexsort((index, batch, times))  # by time, then insertion order
-            payloads = [b[2] for b in self._batches]
+            payloads = [_as_payload_list(b[2]) for b in self._batches]
             local = [b[0] for b in self._batches]
             add = writer.add_message
             seq = [0] * len(channel_ids)
-            for k in order.tolist():
-                b = int(batch[k])
-                data = payloads[b][int(index[k])]
-                if isinstance(data, np.ndarray):
-                    data = data.tobytes()
+            for b, i, t in zip(batch[order].tolist(), index[order].tolist(),
+                               times[order].tolist(), strict=True):
                 c = local[b]
-                t = int(times[k])
-                add(channel_id=channel_ids[c], log_time=t, data=data, publish_time=t,
+                add(channel_id=channel_ids[c], log_time=t, data=payloads[b][i], publish_time=t,
                     sequence=seq[c])
                 seq[c] += 1
         if self.provenance is not None:
