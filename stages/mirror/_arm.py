@@ -39,7 +39,8 @@ SIDE_MARGIN = 0.05
 def check_choice(option: str, value: str, choices: tuple[str, ...]) -> str:
     """``value`` if it is one of ``choices``, else an InputError naming the option."""
     if value not in choices:
-        raise InputError(None, f"{option} must be {', '.join(choices)}, not {value!r}")
+        listed = ", ".join(choices[:-1]) + " or " + choices[-1]
+        raise InputError(None, f"{option} must be {listed}, not {value!r}")
     return value
 
 

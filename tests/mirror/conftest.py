@@ -115,7 +115,8 @@ def demo_from_markers(
 def synth() -> SimpleNamespace:
     """The builders above, for the tests of this folder."""
     return SimpleNamespace(
-        RATE=RATE, D=D, UE_ADL=UE_ADL, torso=torso, scene=scene, place=place, yaw=yaw,
+        RATE=RATE, D=D, CLUSTER=CLUSTER, UE_ADL=UE_ADL, torso=torso, scene=scene, place=place,
+        yaw=yaw,
         demo_from_markers=demo_from_markers, mirror_rotation=mirror_rotation,
         right_hand_motion=right_hand_motion,
     )  # fmt: skip

@@ -1,0 +1,104 @@
+"""The body frame from torso markers (x forward, y left, z up); the capture frame kept without."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from stages.errors import InputError
+from stages.mirror import mirror
+from stages.mirror._body_frame import estimate_body_frame, up_vector
+from stages.mirror._reflection import quat_to_matrix
+
+N = 120
+
+
+@pytest.mark.parametrize("yaw_deg", [0.0, 33.0, -120.0, 180.0])
+def test_recovers_a_known_placement(synth, yaw_deg: float) -> None:
+    rot = synth.yaw(yaw_deg) @ synth.UE_ADL
+    offset = np.array([0.4, -1.1, 0.95])
+    body = synth.scene("right", N)
+    frame, info = estimate_body_frame(synth.place(body, rot, offset), up_vector("z"))
+    assert frame is not None and info["frame"] == "body"
+    np.testing.assert_allclose(frame.rotation, rot.T, atol=1e-12)  # rows = body axes in capture
+    # the synthetic torso's shoulder-pair midpoints average to this body point
+    mid = np.mean([(body[f"LSHO{k}"][0] + body[f"RSHO{k}"][0]) / 2 for k in range(1, 5)], axis=0)
+    np.testing.assert_allclose(frame.origin, rot @ mid + offset, atol=1e-12)
+    assert info["midline_checks"] == {"STRN": "in front"}
+
+
+def test_demonstration_in_the_body_frame(synth) -> None:
+    rot = synth.yaw(70.0) @ synth.UE_ADL
+    offset = np.array([1.0, 2.0, 0.7])
+    body = synth.scene("right", N)
+    demo = synth.demo_from_markers(synth.place(body, rot, offset), "RHAN")
+    out = mirror(demo)
+    assert out.frame_id == "body" and out.arm == "right"
+    assert not out.info["mirror"]["reflected"]
+    mid = np.mean([(body[f"LSHO{k}"][0] + body[f"RSHO{k}"][0]) / 2 for k in range(1, 5)], axis=0)
+    for name, track in body.items():
+        np.testing.assert_allclose(out.markers[name], track - mid, atol=1e-12, err_msg=name)
+    # the hand pose: the body-frame motion, its orientation seen through the cluster frame
+    p, r = synth.right_hand_motion(N)
+    centroid = p + r.apply(synth.CLUSTER.mean(axis=0)) - mid
+    np.testing.assert_allclose(out.position, centroid, atol=1e-12)
+    hand = quat_to_matrix(out.orientation)
+    # orientation relative to the first sample equals the constructed one (in body axes)
+    rel = Rotation.from_matrix(hand) * Rotation.from_matrix(hand[0]).inv()
+    assert (rel * (r * r[0].inv()).inv()).magnitude().max() < 1e-9
+    # a left hand is at y > 0 and the right at y < 0; forward is +x
+    assert np.all(out.markers["LHAN1"][:, 1] > 0) and np.all(out.position[:, 1] < 0)
+    assert np.all(out.position[:, 0] > 0)
+
+
+def test_y_up_capture(synth) -> None:
+    """BVH-like capture (y up): with --up y the same body frame results."""
+    to_y_up = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])  # z -> y
+    rot = to_y_up @ synth.UE_ADL
+    body = synth.scene("right", N)
+    demo = synth.demo_from_markers(synth.place(body, rot, (0, 0, 0)), "RHAN")
+    ref = mirror(synth.demo_from_markers(synth.place(body), "RHAN"))
+    out = mirror(demo, up="y")
+    np.testing.assert_allclose(out.position, ref.position, atol=1e-12)
+    with pytest.raises(InputError, match="within 60 degrees"):
+        mirror(demo.replace(info={}), up="x")  # x is the left-right line here
+
+
+def test_up_from_ingest_info(synth) -> None:
+    to_y_up = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
+    body = synth.scene("right", N)
+    demo = synth.demo_from_markers(synth.place(body, to_y_up, (0, 0, 0)), "RHAN")
+    out = mirror(demo.replace(info={**demo.info, "up_axis": "y"}))
+    assert out.info["mirror"]["up"].startswith("y (from ingest)")
+    assert out.info["mirror"]["body_frame"]["up"] == [0.0, 1.0, 0.0]
+
+
+def test_without_torso_markers_the_capture_frame_is_kept(synth) -> None:
+    demo = synth.demo_from_markers(synth.place(synth.scene("right", N)), "RHAN")
+    hands_only = {k: v for k, v in demo.markers.items() if "HAN" in k}
+    bare = demo.replace(markers=hands_only)
+    out = mirror(bare)
+    assert out.frame_id == "capture"
+    assert "no left/right pair of torso markers" in out.info["mirror"]["body_frame"]["reason"]
+    np.testing.assert_array_equal(out.position, bare.position)
+    with pytest.raises(InputError, match="--body-frame torso: no left/right pair"):
+        mirror(bare, body_frame="torso")
+    kept = mirror(demo, body_frame="capture")
+    assert kept.frame_id == "capture"
+    np.testing.assert_array_equal(kept.position, demo.position)
+
+
+def test_swapped_labels_show_in_the_check(synth) -> None:
+    """Left/right labels swapped (or the wrong vertical): the sternum lands behind."""
+    markers = synth.place(synth.scene("right", N))
+    swapped = {(k.replace("L", "#").replace("R", "L").replace("#", "R") if "SHO" in k else k): v
+               for k, v in markers.items()}  # fmt: skip
+    _, info = estimate_body_frame(swapped, up_vector("z"))
+    assert info["midline_checks"]["STRN"].startswith("BEHIND")
+
+
+@pytest.mark.parametrize("bad", ["w", "up", "xy", ""])
+def test_bad_up_axis(bad: str) -> None:
+    with pytest.raises(InputError, match="--up must be one of"):
+        up_vector(bad)
