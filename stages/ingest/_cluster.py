@@ -14,7 +14,8 @@ markers are visible, found by generalised Procrustes alignment (Gower 1975, Psyc
 align every complete frame to the current reference, average, repeat.
 
 The cluster frame (the hand frame): origin at the reference centroid, x towards the first marker,
-z along (r_1 - r_0) x (r_2 - r_0) of the first three markers (in the given order), y = z x x.
+z along the normal (r_1 - r_0) x (r_2 - r_0) of the first three markers (in the given order) made
+orthogonal to x, y = z x x.
 Position is that origin (the centroid of the whole cluster, even when a marker is hidden) or a
 named marker's place in it.
 """
@@ -50,7 +51,9 @@ class ClusterFit:
     visible: np.ndarray
 
 
-def kabsch(ref: np.ndarray, X: np.ndarray, w: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+def kabsch(
+    ref: np.ndarray, X: np.ndarray, w: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """Batched weighted Kabsch fit: R, p with ``R ref_i + p ~ X[t, i]``.
 
     Parameters
