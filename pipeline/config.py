@@ -80,7 +80,7 @@ def _expand(value: str, base: Path) -> Path:
     for key, val in env.items():
         text = text.replace(f"${{{key}}}", val)
     path = Path(text)
-    return path if path.is_absolute() else base / path
+    return Path(os.path.normpath(path if path.is_absolute() else base / path))
 
 
 def load_graph(config_path: str | os.PathLike[str], out: str | os.PathLike[str] | None = None
