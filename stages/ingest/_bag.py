@@ -22,11 +22,15 @@ from __future__ import annotations
 import os
 import tempfile
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from stages.errors import InputError
 from stages.ingest._raw import PoseRecording
+
+if TYPE_CHECKING:
+    from rosbags.highlevel import AnyReader
 
 __all__ = ["read_bag", "sniff_bag", "sniff_mcap"]
 
@@ -65,24 +69,24 @@ def _suffix_for(path: Path) -> str | None:
     return ""
 
 
-def _stamp_ns(stamp: object) -> int:
-    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)  # type: ignore[attr-defined]
+def _stamp_ns(stamp: Any) -> int:
+    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
 
 
-def _pose_of(msg: object, kind: str) -> tuple[int, str, list[float]]:
-    header = msg.header  # type: ignore[attr-defined]
+def _pose_of(msg: Any, kind: str) -> tuple[int, str, list[float]]:
+    header = msg.header
     if kind == "transform":
-        tr = msg.transform  # type: ignore[attr-defined]
+        tr = msg.transform
         p, q = tr.translation, tr.rotation
     else:
-        pose = msg.pose if kind == "pose" else msg.pose.pose  # type: ignore[attr-defined]
+        pose = msg.pose if kind == "pose" else msg.pose.pose
         p, q = pose.position, pose.orientation
     return _stamp_ns(header.stamp), header.frame_id, [p.x, p.y, p.z, q.x, q.y, q.z, q.w]
 
 
-def _collect(reader: object, body: str | None, shown: str) -> tuple[list, dict]:
+def _collect(reader: AnyReader, body: str | None, shown: str) -> tuple[list, dict]:
     """Samples (stamp_ns, log_ns, values) for ``body`` and facts about where they came from."""
-    topics = {c.topic: c.msgtype for c in reader.connections}  # type: ignore[attr-defined]
+    topics = {c.topic: c.msgtype for c in reader.connections}
     pose_topics = sorted(t for t, m in topics.items() if m in _POSE_TYPES)
     tf_topics = sorted(t for t, m in topics.items() if m == _TF_TYPE)
     if body is None:
@@ -99,19 +103,20 @@ def _collect(reader: object, body: str | None, shown: str) -> tuple[list, dict]:
                 shown,
                 f"topic {body!r} is {topics[body]}, not a pose; {_available(reader, topics)}",
             )
-        conns = [c for c in reader.connections if c.topic == body]  # type: ignore[attr-defined]
+        conns = [c for c in reader.connections if c.topic == body]
         frames = set()
-        for con, log_ns, raw in reader.messages(connections=conns):  # type: ignore[attr-defined]
-            stamp, frame, values = _pose_of(reader.deserialize(raw, con.msgtype), kind)  # type: ignore[attr-defined]
+        for con, log_ns, raw in reader.messages(connections=conns):
+            stamp, frame, values = _pose_of(reader.deserialize(raw, con.msgtype), kind)
             frames.add(frame)
             samples.append((stamp, log_ns, values))
         facts.update(source="topic", msgtype=topics[body], frame_id=sorted(frames))
         return samples, facts
     child = body.lstrip("/")
-    conns = [c for c in reader.connections if c.topic in tf_topics]  # type: ignore[attr-defined]
+    conns = [c for c in reader.connections if c.topic in tf_topics]
     parents = set()
-    for con, log_ns, raw in reader.messages(connections=conns):  # type: ignore[attr-defined]
-        for tf in reader.deserialize(raw, con.msgtype).transforms:  # type: ignore[attr-defined]
+    # (an empty connection list would make AnyReader yield every message)
+    for con, log_ns, raw in reader.messages(connections=conns) if conns else ():
+        for tf in reader.deserialize(raw, con.msgtype).transforms:
             if tf.child_frame_id.lstrip("/") == child:
                 stamp, frame, values = _pose_of(tf, "transform")
                 parents.add(frame)
@@ -124,14 +129,14 @@ def _collect(reader: object, body: str | None, shown: str) -> tuple[list, dict]:
     return samples, facts
 
 
-def _available(reader: object, topics: dict[str, str]) -> str:
+def _available(reader: AnyReader, topics: dict[str, str]) -> str:
     """'topics: /a (type), ...; tf frames: ...' for error messages."""
     listed = ", ".join(f"{t} ({m.replace('/msg/', '/')})" for t, m in sorted(topics.items()))
     frames: set[str] = set()
-    tf = [c for c in reader.connections if c.msgtype == _TF_TYPE]  # type: ignore[attr-defined]
+    tf = [c for c in reader.connections if c.msgtype == _TF_TYPE]
     if tf:
-        for con, _, raw in reader.messages(connections=tf):  # type: ignore[attr-defined]
-            for t in reader.deserialize(raw, con.msgtype).transforms:  # type: ignore[attr-defined]
+        for con, _, raw in reader.messages(connections=tf):
+            for t in reader.deserialize(raw, con.msgtype).transforms:
                 frames.add(t.child_frame_id)
             if len(frames) > 50:
                 break
@@ -218,7 +223,10 @@ def read_bag(path: str | os.PathLike[str], body: str | None = None) -> PoseRecor
     if not np.isfinite(values).all():
         raise InputError(shown, f"{facts['body']}: non-finite pose values")
     q = values[:, 3:]
-    norm = np.linalg.norm(q, axis=1)
+    with np.errstate(over="ignore"):
+        norm = np.linalg.norm(q, axis=1)
+    if not np.isfinite(norm).all() or (np.abs(values[:, :3]) > 1e9).any():
+        raise InputError(shown, f"{facts['body']}: pose values out of range (> 1e9 m)")
     if (norm < 1e-6).any():
         raise InputError(shown, f"{facts['body']}: a zero quaternion (orientation not set?)")
     if (np.abs(norm - 1) > 1e-3).any():

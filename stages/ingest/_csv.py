@@ -18,7 +18,8 @@ and ``yaw`` are the angles about x, y and z whatever the order; for a sequence w
 joint columns alike. Quaternions are (x, y, z, w), renormalised (a warning when a norm was off by
 more than 1e-3).
 
-Cells: comma, semicolon or tab separated (from the header line); an empty cell is a gap (NaN).
+Cells: comma, semicolon or tab separated (from the header line); an empty cell (or ``nan``) is a
+gap.
 Times are in ``time_unit`` (default seconds), strictly increasing.
 """
 
@@ -133,7 +134,9 @@ def _read_table(path: str) -> tuple[list[str], list[tuple[int, list[str]]]]:
     except UnicodeDecodeError:
         raise InputError(path, "not a CSV file (not UTF-8 text)") from None
     lines = text.splitlines()
-    at = next(i for i, s in enumerate(lines) if s.strip())
+    at = next((i for i, s in enumerate(lines) if s.strip()), None)
+    if at is None:
+        raise InputError(path, "empty file (only white space)")
     delim = _delimiter(lines[at])
     try:
         rows = list(csv.reader(io.StringIO("\n".join(lines[at:])), delimiter=delim, strict=True))
@@ -165,11 +168,14 @@ def _column(path: str, header: list[str], body: list, name: str) -> np.ndarray:
     try:
         values = np.array([c if c else "nan" for c in cells], dtype=float)
     except ValueError:
-        number, cell = next((n, r[j]) for n, r in body if r[j].strip() and not _is_number(r[j]))
+        number, cell = next(
+            ((n, r[j]) for n, r in body if r[j].strip() and not _is_number(r[j])),
+            (body[0][0], cells[0]),
+        )
         raise InputError(
             path, f"line {number}, column {name!r}: {cell.strip()!r} is not a number"
         ) from None
-    bad = ~np.isfinite(values) & np.array([bool(c) for c in cells])
+    bad = np.isinf(values)  # an empty cell or "nan" is a gap; "inf" is an error
     if bad.any():
         number = body[int(np.argmax(bad))][0]
         raise InputError(path, f"line {number}, column {name!r}: value is not finite")
@@ -306,8 +312,12 @@ def read_csv(
         position = np.stack([col(found[k]) for k in ("x", "y", "z")], axis=1)
         if found["qx"]:
             q = np.stack([col(found[k]) for k in ("qx", "qy", "qz", "qw")], axis=1)
-            norm = np.linalg.norm(q, axis=1)
+            with np.errstate(over="ignore"):
+                norm = np.linalg.norm(q, axis=1)
             seen = np.isfinite(norm)
+            if (np.isinf(norm)).any():
+                number = body[int(np.argmax(np.isinf(norm)))][0]
+                raise InputError(shown, f"line {number}: quaternion out of range")
             if (norm[seen] < 1e-6).any():
                 number = body[int(np.argmax(seen & (norm < 1e-6)))][0]
                 raise InputError(shown, f"line {number}: quaternion of zero length")
