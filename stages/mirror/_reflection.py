@@ -7,18 +7,25 @@ A plane ``n . x = d`` (unit normal ``n``) reflects a point as
 A reflected rigid frame ``M R`` is left-handed. Two ways make it a proper rotation again, and
 which one is right depends on how the frame was defined:
 
-``conjugate`` (the default, R' = M R M)
+``conjugate`` (R' = M R M)
     The mirror image of the rotation R as an operation: if the frame is a rigid body whose
     orientation is measured from a reference configuration expressed in the same axes as the world
     (a marker cluster's Kabsch fit against its own first frame, a tracker that reports identity
     when aligned with the room), then the mirrored body's markers ``M X_ref`` move by ``M R M``:
     ``M (R X_ref + c) = (M R M)(M X_ref) + M c``. The hand-local axis that flips is the plane's
-    normal read in hand coordinates; in the body frame that is the hand's lateral axis y.
+    normal read in hand coordinates, so it depends on the plane: two trials reflected across
+    slightly different estimated planes get slightly different hand-frame flips.
 ``"x"``, ``"y"``, ``"z"`` (R' = M R F, F = I - 2 a a^T for the hand axis a)
     For frames built from the hand's own anatomy or marker geometry (first axis along two
     markers, second in their plane, third their cross product): a mirror-placed cluster on the
     other hand gives the same first two axes mirrored and the third *negated*, so that axis is
-    the one to flip (``"z"`` for a cross-product third axis).
+    the one to flip (``"z"`` for a cross-product third axis). This is ingest's cluster frame
+    (``stages/ingest/_cluster.py``: x from the centroid to the first marker, z the normal of the
+    first three markers, y = z x x): with the left cluster numbered as the mirror image of the
+    right one (``LHANk`` on the left hand where ``RHANk`` is on the right), the mirrored left
+    frame is [M x, M y, -M z] = M R diag(1, 1, -1), so ``"z"`` is what :func:`stages.mirror.mirror`
+    picks for ingest's marker-cluster poses. On ue_adl the conjugate flip instead leaves the
+    mirrored left hand frame about 160 degrees from the right hand's; the z flip about 30.
 
 Either way det R' = det M det R det F = (-1)(+1)(-1) = +1.
 

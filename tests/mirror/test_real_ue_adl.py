@@ -1,0 +1,82 @@
+"""Real data: ue_adl drinking, ADL001 and ADL002, left-arm trials mirrored onto the right.
+
+Every trial goes through ``stages.ingest.ingest_file`` and ``stages.mirror.mirror``, the code
+users run. ``benchmarks/bench_mirror.py`` prints the numbers; this file asserts what the data
+must show if mirroring is right, and the issue's goal (ratio <= 1), which these two subjects do
+not meet (see the xfail's reason).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from stages.ingest import ingest_file
+from stages.mirror import mirror
+from stages.mirror._symmetry import symmetry_check
+
+SUBJECTS = ("ADL001", "ADL002")
+
+
+@pytest.fixture(scope="module")
+def drinking(data_dir) -> dict[str, dict[str, list]]:
+    """subject -> {"R": right trials, "L": left trials}, as ingest gives them."""
+    root = data_dir / "ue_adl"
+    out = {}
+    for subject in SUBJECTS:
+        out[subject] = {
+            side: [ingest_file(root / f"{subject}D{side}{i}.csv", body=f"{side}HAN")
+                   for i in range(1, 6)]
+            for side in "RL"
+        }  # fmt: skip
+    return out
+
+
+@pytest.mark.parametrize("subject", SUBJECTS)
+def test_arms_and_body_frame(drinking, subject: str) -> None:
+    for side in "RL":
+        for demo in drinking[subject][side]:
+            out = mirror(demo)
+            m = out.info["mirror"]
+            assert m["arm_in"] == {"R": "right", "L": "left"}[side]
+            assert m["reflected"] == (side == "L")
+            assert out.arm == "right" and out.frame_id == "body"
+            assert m["body_frame"]["pairs"] == [[f"LSHO{k}", f"RSHO{k}"] for k in range(1, 5)]
+            assert m["body_frame"]["midline_checks"] == {"STRN": "in front"}
+            # the sternum marker sits on the midline: within 2 cm of the sagittal plane
+            assert abs(np.mean(out.markers["STRN"][:, 1])) < 0.02
+            # the right hand works on the right side, in front of the shoulders
+            assert np.mean(out.position[:, 1]) < 0 and np.all(out.position[:, 0] > 0)
+            if side == "L":
+                assert "RHAN1" in out.markers and "LHAN1" not in out.markers
+
+
+@pytest.mark.parametrize("subject", SUBJECTS)
+def test_reflection_and_hand_convention_matter(drinking, subject: str) -> None:
+    """Without reflection the left trials are a shoulder width away; with the conjugate hand
+    flip instead of ingest's cluster-frame z flip the hand frame is turned by ~180 degrees.
+    Mirroring correctly must beat both by far (a factor 2 leaves a wide margin)."""
+    rights = [mirror(d) for d in drinking[subject]["R"]]
+    raw = drinking[subject]["L"]
+    good = symmetry_check(rights, [mirror(d) for d in raw])
+    none = symmetry_check(rights, [mirror(d, reflect="never") for d in raw])
+    conj = symmetry_check(rights, [mirror(d, hand_flip="conjugate") for d in raw])
+    assert good["cross"][0] < none["cross"][0] / 2
+    assert good["cross"][1] < conj["cross"][1] / 2
+    # repetition variability does not depend on mirroring (isometry + conjugation)
+    assert good["left_left"] == pytest.approx(none["left_left"], rel=1e-9)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="ADL001 and ADL002 use their left arm differently from their right (at onset the "
+    "mirrored left hand is 4.5 cm less far forward and 4 cm further out for ADL001, 10 cm nearer "
+    "the midline for ADL002): mirrored-left vs right is 1.6-2.1x the repetition variability in "
+    "position and orientation (benchmarks/bench_mirror.py)",
+)
+@pytest.mark.parametrize("subject", SUBJECTS)
+def test_goal_mirroring_adds_no_difference(drinking, subject: str) -> None:
+    rights = [mirror(d) for d in drinking[subject]["R"]]
+    lefts = [mirror(d) for d in drinking[subject]["L"]]
+    r = symmetry_check(rights, lefts)
+    assert r["ratio"][0] <= 1.0 and r["ratio"][1] <= 1.0
