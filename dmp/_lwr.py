@@ -16,7 +16,8 @@ What this module adds to the seed, and why:
 
       beta_q = (X_b^T W X_b + lambda R)^-1 X_b^T W y,   R = diag(s_1^2, ..., s_d^2, 0),
 
-  where s_j is the spread (standard deviation) of input j, so that lambda is dimensionless: it
+  where s_j is the spread (standard deviation) of input j (generally R_jj = 1 / M_jj, M the
+  base metric below), so that lambda is dimensionless: it
   is the weight of a pseudo-observation (at unit kernel weight, in standardized units) that
   pulls each slope to zero.  A constant input (s_j = 0) gets R_jj = 1: its slope is not
   identifiable from the data, and any positive penalty sets it to exactly 0.  The bias is not
@@ -90,7 +91,9 @@ class LWR:
         jointly with the bandwidth by leave-one-out error.
     metric : ndarray, shape (d, d), optional
         Base metric M.  Default diag(1 / s_j^2), s_j the spread of input j (0 for constant
-        inputs, which then do not affect the weights).
+        inputs, which then do not affect the weights).  For inputs that are positions,
+        :func:`isotropic_metric` (one length scale per 3-D block) keeps a coordinate that
+        barely varies (marker noise) from counting as much as one that does.
     bandwidths : sequence of float
         Grid for ``bandwidth="loo"``.
 
@@ -149,7 +152,6 @@ class LWR:
         d = X.shape[1]
         self.X_, self.Y_ = X, Y
         self.scale_ = _spread(X)
-        self.penalty_ = np.append(np.where(self.scale_ > 0, self.scale_**2, 1.0), 0.0)
         if self.metric is None:
             inv = np.zeros(d)
             nz = self.scale_ > 0
@@ -162,6 +164,10 @@ class LWR:
             if np.linalg.eigvalsh(base).min() < -1e-12 * max(1.0, np.abs(base).max()):
                 raise ValueError("metric must be positive semi-definite")
         self.base_metric_ = base
+        # slope ridge in the metric's units: R_jj = 1 / M_jj (= s_j^2 for the default metric)
+        mdiag = np.diag(base)
+        self.penalty_ = np.append(np.where(mdiag > 0, 1.0 / np.where(mdiag > 0, mdiag, 1.0),
+                                           1.0), 0.0)
         self.output_scale_ = _spread(Y)
         if output_metric is not None:
             output_metric = np.asarray(output_metric, dtype=float)
@@ -298,6 +304,28 @@ class LWR:
         if X.shape[0] != Y.shape[0] or obj.output_scale_.size != Y.shape[1]:
             raise ValueError("LWR parameters have inconsistent shapes")
         return obj
+
+
+def isotropic_metric(X: np.ndarray, groups: Sequence[Sequence[int]] | None = None) -> np.ndarray:
+    """Base metric with one length scale per group of columns: M = I / mean_j(s_j^2) per group.
+
+    Parameters
+    ----------
+    X : ndarray (n, d)
+        Library inputs.
+    groups : sequence of column-index sequences, optional
+        E.g. [[0, 1, 2], [3, 4, 5]] for an object position followed by a start position;
+        columns in no group are standardized individually.  Default: one group of all columns.
+    """
+    X = _as_2d(X, "X")
+    d = X.shape[1]
+    s2 = _spread(X) ** 2
+    inv = np.where(s2 > 0, 1.0 / np.where(s2 > 0, s2, 1.0), 0.0)
+    for g in [list(range(d))] if groups is None else groups:
+        idx = np.asarray(list(g), dtype=int)
+        v = s2[idx].mean() if idx.size else 0.0
+        inv[idx] = 1.0 / v if v > 0 else 0.0
+    return np.diag(inv)
 
 
 def _solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:

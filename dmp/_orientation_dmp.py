@@ -57,8 +57,8 @@ from dmp._so3 import (
     quat_log,
     quat_mul,
     quat_normalize,
-    so3_exp,
-    so3_log,
+    so3_exp_single,
+    so3_log_single,
 )
 
 #: longest internal integration step, in normalized time (500 steps per movement)
@@ -418,7 +418,7 @@ def _integrate_matrix(q0, qg, eta0, F, h, az, bz):
     eye3 = np.eye(3)
 
     def acc(R, eta, f):
-        return az * (bz * so3_log(Rg @ R.T) - eta) + f
+        return az * (bz * np.array(so3_log_single(Rg @ R.T)) - eta) + f
 
     for i in range(n):
         outR[i] = R
@@ -426,10 +426,10 @@ def _integrate_matrix(q0, qg, eta0, F, h, az, bz):
         if i == n - 1:
             break
         a1 = acc(R, eta, F[i])
-        Rp = so3_exp(h * eta) @ R
+        Rp = so3_exp_single(*(h * eta).tolist()) @ R
         et = eta + h * a1
         a2 = acc(Rp, et, F[i + 1])
-        R = so3_exp(0.5 * h * (eta + et)) @ R
+        R = so3_exp_single(*(0.5 * h * (eta + et)).tolist()) @ R
         R = R @ (3.0 * eye3 - R.T @ R) * 0.5
         eta = eta + 0.5 * h * (a1 + a2)
     return outR, outE

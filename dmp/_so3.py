@@ -17,6 +17,8 @@ All functions are vectorized over leading axes. Conventions: ROS order (x, y, z,
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 
@@ -184,3 +186,53 @@ def angle_between(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
     r = quat_mul(quat_conj(quat_normalize(q1)), quat_normalize(q2))
     n = np.linalg.norm(r[..., :3], axis=-1)
     return 2.0 * np.arctan2(n, d)
+
+
+def so3_exp_single(vx: float, vy: float, vz: float) -> np.ndarray:
+    """:func:`so3_exp` of one rotation vector with plain floats (the integrators' fast path)."""
+    th2 = vx * vx + vy * vy + vz * vz
+    th = math.sqrt(th2)
+    if th < 1e-4:
+        A = 1.0 - th2 / 6.0 + th2 * th2 / 120.0
+        B = 0.5 - th2 / 24.0 + th2 * th2 / 720.0
+    else:
+        A = math.sin(th) / th
+        B = (1.0 - math.cos(th)) / th2
+    return np.array(
+        [
+            [1.0 - B * (vy * vy + vz * vz), B * vx * vy - A * vz, B * vx * vz + A * vy],
+            [B * vx * vy + A * vz, 1.0 - B * (vx * vx + vz * vz), B * vy * vz - A * vx],
+            [B * vx * vz - A * vy, B * vy * vz + A * vx, 1.0 - B * (vx * vx + vy * vy)],
+        ]
+    )
+
+
+def so3_log_single(R: np.ndarray) -> tuple[float, float, float]:
+    """:func:`so3_log` of one matrix with plain floats (Shepperd, then atan2)."""
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R.tolist()
+    tr = r00 + r11 + r22
+    m = max(r00, r11, r22, tr)
+    if m == tr:
+        w = 0.5 * math.sqrt(1.0 + tr)
+        f = 0.25 / w
+        x, y, z = (r21 - r12) * f, (r02 - r20) * f, (r10 - r01) * f
+    elif m == r00:
+        x = 0.5 * math.sqrt(1.0 + r00 - r11 - r22)
+        f = 0.25 / x
+        y, z, w = (r10 + r01) * f, (r20 + r02) * f, (r21 - r12) * f
+    elif m == r11:
+        y = 0.5 * math.sqrt(1.0 + r11 - r22 - r00)
+        f = 0.25 / y
+        z, x, w = (r21 + r12) * f, (r01 + r10) * f, (r02 - r20) * f
+    else:
+        z = 0.5 * math.sqrt(1.0 + r22 - r00 - r11)
+        f = 0.25 / z
+        x, y, w = (r02 + r20) * f, (r12 + r21) * f, (r10 - r01) * f
+    if w < 0:
+        x, y, z, w = -x, -y, -z, -w
+    n = math.sqrt(x * x + y * y + z * z)
+    if n < 1e-6 * w:
+        k = 2.0 / w * (1.0 - (n / w) ** 2 / 3.0)
+    else:
+        k = 2.0 * math.atan2(n, w) / n
+    return x * k, y * k, z * k

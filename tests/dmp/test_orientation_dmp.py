@@ -1,0 +1,125 @@
+"""Orientation DMP (Ude 2014): reproduction, goal, tau, SO(3), sign flips, the two forms.
+
+Tolerance for a smooth rotation: as for position (tests/dmp/test_dmp.py), the basis bound
+``A (omega / (N - 1))^2 / 8`` with A the largest rotation angle; the fit is refined against the
+demonstrated rotations, and the RKMK-Heun integration error (O(h^2), h <= 1/500) is far below.
+"""
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from dmp import OrientationDMP
+from dmp._so3 import angle_between, matrix_from_quat, quat_exp, quat_mul
+
+
+def basis_tol(amplitude, omega, n_basis):
+    return amplitude * (omega / (n_basis - 1)) ** 2 / 8.0
+
+
+def minjerk(s):
+    return s**3 * (10 - 15 * s + 6 * s * s)
+
+
+@pytest.fixture(scope="module")
+def rotation():
+    t = np.linspace(0, 1.5, 751)
+    s = t / 1.5
+    v = np.stack([1.2 * minjerk(s), 0.5 * np.sin(np.pi * s), -0.8 * minjerk(s)], 1)
+    q0 = np.array([0.1, -0.3, 0.2, 0.9])
+    Q = quat_mul(quat_exp(v), q0 / np.linalg.norm(q0))
+    return t, Q
+
+
+@pytest.mark.parametrize("formulation", ["hoffmann2009", "ijspeert2013"])
+def test_smooth_rotation_reproduced(rotation, formulation):
+    t, Q = rotation
+    o = OrientationDMP(50, formulation=formulation).fit(t, Q)
+    _, Q2 = o.rollout(dt=t[1] - t[0])
+    err = angle_between(Q2, Q)
+    amp = np.linalg.norm([1.2, 0.5, 0.8])
+    assert err.max() < basis_tol(amp, 2 * np.pi, 50)
+    assert err[-1] < basis_tol(amp, 2 * np.pi, 50)  # goal reached
+
+
+def test_refinement_removes_the_derivative_bias(rotation):
+    t, Q = rotation
+    tc, Qc = t[::10], Q[::10]  # coarse samples: the derivative estimates are biased
+    rms = []
+    for refine in (0, 2):
+        o = OrientationDMP(30, refine=refine).fit(tc, Qc)
+        rms.append(np.sqrt(np.mean(angle_between(o.rollout(dt=0.002)[1], Q) ** 2)))
+    assert rms[1] < 0.5 * rms[0]
+
+
+def test_new_goal_reached_after_the_movement(rotation):
+    t, Q = rotation
+    o = OrientationDMP(30).fit(t, Q)
+    goal = Rotation.from_euler("xyz", [40, -20, 170], degrees=True).as_quat()  # far, near pi
+    st = o.initial_state(goal=goal)
+    for _ in range(600):  # three movement durations
+        st = o.step(st, 3 * o.duration / 600)
+    assert angle_between(st.q, goal) < 1e-4
+
+
+def test_tau_keeps_the_path(rotation):
+    t, Q = rotation
+    o = OrientationDMP(30).fit(t, Q)
+    t1, Q1 = o.rollout(dt=0.003)
+    t2, Q2 = o.rollout(dt=0.006, tau=0.5)
+    assert t2[-1] == pytest.approx(2 * t1[-1])
+    np.testing.assert_allclose(Q2, Q1, atol=1e-13)
+
+
+def test_stays_on_so3_over_long_rollouts(rotation):
+    t, Q = rotation
+    o = OrientationDMP(20).fit(t, Q)
+    _, R = o.rollout(dt=o.duration / 20000, form="matrix")  # 20k steps
+    RtR = np.einsum("nji,njk->nik", R, R)
+    assert np.abs(RtR - np.eye(3)).max() < 1e-12
+    assert np.all(np.abs(np.linalg.det(R) - 1) < 1e-12)
+    _, Qq = o.rollout(dt=o.duration / 200000)  # 200k steps
+    Rq = matrix_from_quat(Qq[::50])
+    assert np.abs(np.abs(np.linalg.norm(Qq, axis=1)) - 1).max() < 1e-15
+    assert np.abs(np.einsum("nji,njk->nik", Rq, Rq) - np.eye(3)).max() < 1e-12
+
+
+def test_sign_flipped_quaternions_give_the_same_model(rotation):
+    t, Q = rotation
+    rng = np.random.default_rng(5)
+    flipped = Q * rng.choice([-1.0, 1.0], size=(len(Q), 1))
+    a = OrientationDMP(30).fit(t, Q).get_params()
+    b = OrientationDMP(30).fit(t, -flipped).get_params()
+    for k in ("weights", "q0", "goal", "omega0"):
+        np.testing.assert_array_equal(a[k], b[k])
+
+
+def test_matrix_and_quaternion_forms_agree(rotation):
+    t, Q = rotation
+    o = OrientationDMP(30).fit(t, Q)
+    goal = Rotation.from_euler("xyz", [10, 5, 160], degrees=True).as_quat()
+    _, Qq, Wq = o.rollout(dt=0.003, goal=goal, return_velocity=True)
+    _, R, Wr = o.rollout(dt=0.003, goal=goal, form="matrix", return_velocity=True)
+    np.testing.assert_allclose(matrix_from_quat(Qq), R, atol=1e-12)
+    np.testing.assert_allclose(Wq, Wr, atol=1e-10)
+
+
+def test_ude_scaling_degenerate_about_an_axis_without_net_rotation():
+    t = np.linspace(0, 1, 501)
+    v = np.stack([0.3 * np.sin(np.pi * t) ** 2, 0 * t, 1.0 * minjerk(t)], 1)
+    v[-1, 0] = 0.0
+    Q = quat_exp(v)
+    with pytest.warns(RuntimeWarning, match="cannot be represented"):
+        seed = OrientationDMP(30, formulation="ijspeert2013").fit(t, Q)
+    ours = OrientationDMP(30).fit(t, Q)
+    assert angle_between(ours.rollout(dt=0.002)[1], Q).max() < basis_tol(1.0, 2 * np.pi, 30)
+    assert angle_between(seed.rollout(dt=0.002)[1], Q).max() > 0.2  # the x excursion is lost
+
+
+def test_parameters_round_trip_exactly(rotation):
+    t, Q = rotation
+    o = OrientationDMP(30, formulation="ijspeert2013").fit(t, Q)
+    p = OrientationDMP.from_params(o.get_params())
+    np.testing.assert_array_equal(p.rollout(dt=0.01)[1], o.rollout(dt=0.01)[1])
+    with pytest.raises(ValueError, match="not an orientation"):
+        OrientationDMP.from_params({**o.get_params(), "kind": "position"})
