@@ -90,7 +90,7 @@ def _collect(reader: AnyReader, body: str | None, shown: str) -> tuple[list, dic
     pose_topics = sorted(t for t, m in topics.items() if m in _POSE_TYPES)
     tf_topics = sorted(t for t, m in topics.items() if m == _TF_TYPE)
     if body is None:
-        if len(pose_topics) == 1 and not tf_topics:
+        if len(pose_topics) == 1:  # the one pose topic (tf frames are the alternatives)
             body = pose_topics[0]
         else:
             raise InputError(shown, f"say which pose with --body; {_available(reader, topics)}")
@@ -155,7 +155,8 @@ def read_bag(path: str | os.PathLike[str], body: str | None = None) -> PoseRecor
         A ``.bag`` file, a ROS 2 bag directory (or its ``metadata.yaml``), a ``.db3`` or an
         ``.mcap`` file.
     body : str, optional
-        A pose topic (``/hand/pose``) or a tf child frame (``hand``). None: the only pose topic.
+        A pose topic (``/hand/pose``) or a tf child frame (``hand``). None: the only pose topic
+        (an error listing the topics and frames when there are several or none).
 
     Returns
     -------
@@ -243,5 +244,5 @@ def read_bag(path: str | os.PathLike[str], body: str | None = None) -> PoseRecor
         rate=rate,
         start_time_ns=int(stamps[0]),
         warnings=warnings,
-        info={"format": "bag", **facts},
+        info={"format": "mcap" if suffix == ".mcap" else "bag", **facts},
     )

@@ -225,3 +225,25 @@ def test_not_a_bag(tmp_path, data_dir):
         read_bag(empty_dir)
     with pytest.raises(InputError, match="no such file"):
         read_bag(tmp_path / "absent.bag")
+
+
+def test_single_pose_topic_is_the_default(tmp_path):
+    """An imitate log (one pose topic plus /tf): no --body needed; an MCAP says so."""
+    P, Q = _truth(4)
+    path = tmp_path / "log"
+    with Writer2(path, version=9, storage_plugin=StoragePlugin.MCAP) as w:
+        cp = w.add_connection("/demo/pose", "geometry_msgs/msg/PoseStamped", typestore=TS2)
+        ct = w.add_connection("/tf", "tf2_msgs/msg/TFMessage", typestore=TS2)
+        for k in range(N):
+            stamp = T0_NS + k * DT_NS
+            msg = _pose_stamped(TS2, stamp, P[k], Q[k])
+            w.write(cp, stamp, TS2.serialize_cdr(msg, "geometry_msgs/msg/PoseStamped"))
+            tf = TS2.types["tf2_msgs/msg/TFMessage"](
+                transforms=[_transform(TS2, stamp, "capture", "hand", P[k], Q[k])]
+            )
+            w.write(ct, stamp, TS2.serialize_cdr(tf, "tf2_msgs/msg/TFMessage"))
+    mcap = next(path.glob("*.mcap"))
+    rec = read_bag(mcap)
+    assert rec.info["body"] == "/demo/pose" and rec.info["format"] == "mcap"
+    np.testing.assert_array_equal(rec.position, P)
+    assert read_bag(path).info["format"] == "bag"  # a ROS 2 bag directory
