@@ -154,3 +154,22 @@ def test_sniff(data_dir, tmp_path):
     assert not sniff_csv((data_dir / "cmu_bvh" / "01_01.bvh").read_bytes()[:2048])
     assert not sniff_csv(b"\x89PNG\r\n\x1a\n\x00\x00")
     assert not sniff_csv(b"1,2,3\n4,5,6\n")
+
+
+def test_round_trip_through_ingest(tmp_path):
+    """write poses -> full ingest (no filter, no trimming) -> the same poses to 1e-9."""
+    from stages.ingest import ingest_file
+
+    n = 200
+    rng = np.random.default_rng(0)
+    t = np.arange(n) * 0.01
+    P = np.cumsum(rng.normal(scale=0.01, size=(n, 3)), axis=0)
+    Q = Rotation.from_rotvec(np.cumsum(rng.normal(scale=0.05, size=(n, 3)), axis=0)).as_quat()
+    Q *= np.sign(Q[:, 3:])  # sign-continuous, as ingest makes them
+    p = tmp_path / "poses.csv"
+    _write(p, ["t", "x", "y", "z", "qx", "qy", "qz", "qw"], [t, P, Q])
+    demo = ingest_file(p, lowpass_hz=0, trim_threshold=0, segments="none")
+    assert demo.info["format"] == "csv"
+    np.testing.assert_allclose(demo.t, t, atol=1e-9)
+    np.testing.assert_allclose(demo.position, P, atol=1e-9)
+    np.testing.assert_allclose(demo.orientation, Q, atol=1e-9)
