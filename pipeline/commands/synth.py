@@ -42,7 +42,8 @@ def command(outdir: str, seed: int, positions: str | None, arms: str, rate: floa
 
     For every bottle position and arm: <name>.csv (Vicon Trajectories, the UE ADL layout),
     <name>_truth.csv (hand pose, aperture, bottle pose per frame, SI units) and
-    <name>_segments.json (reach/grasp/lift/hold as Vicon frame numbers); plus
+    <name>_manually_segmented.json (the true reach/grasp/lift/hold phases as Vicon frame
+    numbers, in vmci's label-file format: ingest --segments auto uses them); plus
     synth_manifest.json.
     """
     if not noise_mm >= 0:

@@ -9,19 +9,22 @@ Nexus Trajectories CSV in the layout of the UE ADL recordings (``ue_adl/ADL001DR
 - three bottle markers ``BTL1-3`` (cap centre and two on its shoulder: a full object pose);
 
 minimum-jerk reach -> grasp -> lift -> hold (see :mod:`stages.synth._demo`), physiological tremor,
-marker noise of about 1 mm RMS, two to four gaps of 20-60 ms. Left-arm files are the mirror images
-of the right-arm ones (other noise). Alongside each ``<name>.csv``:
+marker noise of about 1 mm RMS, two to four gaps of 20-60 ms. A left-arm file is the mirror image
+(x -> -x) of a right-arm motion drawn for the mirrored bottle position with its own random draws.
+Alongside each ``<name>.csv``:
 
 - ``<name>_truth.csv``: per frame ``frame, t`` (s), the hand pose ``x, y, z`` (m, the cluster
   centroid) and ``qx, qy, qz, qw`` (hand frame: x lateral, y along the fingers, z dorsal), the
   ``aperture`` (m), the bottle pose and the ``phase`` label; a generic CSV that
   :func:`stages.ingest._csv.read_csv` reads;
-- ``<name>_segments.json``: the phases as vmci's ``*_manually_segmented.json`` (``start index``,
-  ``end index`` = Vicon ``Frame`` numbers, ``label``);
+- ``<name>_manually_segmented.json``: the true phases (reach, grasp, lift, hold) in the format
+  and under the name of vmci's label files (``start index``, ``end index`` = Vicon ``Frame``
+  numbers, ``label``), so that ``imitate ingest --segments auto`` picks them up as it does for
+  the real labelled recordings;
 
 and ``synth_manifest.json`` listing every demonstration with its arm and bottle position (m).
-Everything is a function of the seed (``numpy.random.default_rng([seed, k])`` for demonstration
-k): the same seed gives byte-identical files.
+Everything is a function of the seed (``numpy.random.default_rng([seed, i, a])`` for bottle
+position i and arm a): the same seed gives byte-identical files.
 """
 
 from __future__ import annotations
@@ -166,7 +169,7 @@ def write_synthetic(
         write_bytes(
             out / f"{name}_truth.csv", format_truth_csv(_truth_columns(demo), _phases(demo))
         )
-        write_bytes(out / f"{name}_segments.json", format_segments_json(demo.segments))
+        write_bytes(out / f"{name}_manually_segmented.json", format_segments_json(demo.segments))
         bottle = tuple(round(float(v) / 1000.0, 6) for v in demo.bottle)
         written.append(
             SynthFile(
@@ -191,7 +194,7 @@ def write_synthetic(
                 "name": f.name,
                 "file": f"{f.name}.csv",
                 "truth": f"{f.name}_truth.csv",
-                "segments": f"{f.name}_segments.json",
+                "segments": f"{f.name}_manually_segmented.json",
                 "arm": f.arm,
                 "bottle": list(f.bottle),
                 "frames": f.frames,

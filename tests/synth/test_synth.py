@@ -175,7 +175,7 @@ def test_left_is_the_mirror_of_a_right_demo(synth_dir):
 
 def test_segments_json_like_vmci(synth_dir, data_dir):
     d, files = synth_dir
-    ours = json.loads((d / f"{files[0].name}_segments.json").read_text())
+    ours = json.loads((d / f"{files[0].name}_manually_segmented.json").read_text())
     real = json.loads((data_dir / "vmci_pnp" / "subject1_run1_manually_segmented.json").read_text())
     assert set(ours[0]) == set(real[0]) == {"start index", "end index", "label"}
     assert ours[0]["start index"] == files[0].segments[0][1] + 1  # Vicon Frame numbers from 1
@@ -210,6 +210,18 @@ def test_ingest_recovers_truth(synth_dir):
         assert demo.aperture is not None  # RFTP / RTHUM found by name
         ea = demo.aperture - tr.aperture.to_numpy()[idx]
         assert np.sqrt(np.mean(ea**2)) < 1e-3
+
+
+def test_ingest_finds_the_true_segments(synth_dir):
+    ingest = pytest.importorskip("stages.ingest")
+    d, files = synth_dir
+    f = files[2]
+    demo = ingest.ingest_file(d / f"{f.name}.csv")  # --segments auto: the label file beside it
+    assert [s.label for s in demo.segments] == ["reach", "grasp", "lift", "hold"]
+    for seg, (_, a, b) in zip(demo.segments, f.segments, strict=True):
+        # frame k (from 1) is at (k - 1) / 100 s; trimming may clip the outer ends
+        assert seg.start == pytest.approx(a / 100, abs=0.011) or seg.start == demo.t[0]
+        assert seg.end == pytest.approx(b / 100, abs=0.011) or seg.end == demo.t[-1]
 
 
 def test_cli(tmp_path):
