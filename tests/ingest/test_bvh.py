@@ -194,3 +194,32 @@ def test_sniff(data_dir):
     assert sniff_bvh(b"\xef\xbb\xbf\r\nHIERARCHY\r\nROOT")
     assert not sniff_bvh(b"Trajectories\r\n100\r\n")
     assert not sniff_bvh(b"")
+
+
+def test_unit_inference_for_a_centimetre_file(data_dir, tmp_path):
+    """The CMU skeleton rewritten in centimetres is inferred as cm and gives the same metres."""
+    src = (data_dir / "cmu_bvh" / "01_01.bvh").read_text()
+    head, motion = src.split("MOTION\n")
+    k = CMU / 0.01  # CMU units -> cm
+
+    def scale_offset(line: str) -> str:
+        if line.strip().startswith("OFFSET"):
+            indent = line[: len(line) - len(line.lstrip())]
+            vals = [float(v) * k for v in line.split()[1:]]
+            return indent + "OFFSET " + " ".join(f"{v:.17g}" for v in vals)
+        return line
+
+    rows = motion.splitlines()
+    frames = []
+    for row in rows[2:12]:
+        vals = row.split()
+        vals[:3] = [f"{float(v) * k:.17g}" for v in vals[:3]]  # the root's position channels
+        frames.append(" ".join(vals))
+    text = "\n".join(scale_offset(s) for s in head.splitlines())
+    text += "\nMOTION\nFrames: 10\n" + rows[1] + "\n" + "\n".join(frames) + "\n"
+    p = tmp_path / "cm.bvh"
+    p.write_text(text)
+    rec = read_bvh(p)
+    assert rec.info["unit"] == "cm" and rec.units_source == "inferred"
+    ref = read_bvh(data_dir / "cmu_bvh" / "01_01.bvh")
+    np.testing.assert_allclose(rec.position, ref.position[:10], atol=1e-12)

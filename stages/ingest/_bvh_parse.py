@@ -1,0 +1,242 @@
+"""BVH tokenizer and parser: the HIERARCHY tree and the MOTION table, in file units.
+
+Grammar (Biovision; Meredith & Maddock 2001)::
+
+    HIERARCHY
+    ROOT name { OFFSET x y z  CHANNELS n ch1..chn  (JOINT name {...} | End Site { OFFSET x y z })* }
+    MOTION
+    Frames: T
+    Frame Time: dt
+    T lines of sum(n) numbers
+
+Every deviation is an :class:`~stages.errors.InputError` naming the line.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from stages.errors import InputError
+
+__all__ = ["POSITION_CHANNELS", "ROTATION_CHANNELS", "BvhSkeleton", "parse_bvh"]
+
+POSITION_CHANNELS = ("Xposition", "Yposition", "Zposition")
+ROTATION_CHANNELS = ("Xrotation", "Yrotation", "Zrotation")
+_POSITION, _ROTATION = POSITION_CHANNELS, ROTATION_CHANNELS
+
+
+@dataclass
+class BvhSkeleton:
+    """A parsed BVH file (in file units).
+
+    Attributes
+    ----------
+    names : list of str
+        Joint names in file order (parents before children).
+    parents : list of int
+        Parent index of each joint, -1 for the root.
+    offsets : ndarray, shape (J, 3)
+    channels : list of list of str
+        Channel names of each joint, in file order.
+    first_channel : list of int
+        Column of each joint's first channel in ``motion``.
+    end_sites : list of tuple of (int, ndarray)
+        (parent joint index, offset) of every ``End Site``.
+    frame_time : float
+        Seconds per frame.
+    motion : ndarray, shape (T, C)
+        Channel values per frame.
+    warnings : list of str
+    """
+
+    names: list[str] = field(default_factory=list)
+    parents: list[int] = field(default_factory=list)
+    offsets: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    channels: list[list[str]] = field(default_factory=list)
+    first_channel: list[int] = field(default_factory=list)
+    end_sites: list[tuple[int, np.ndarray]] = field(default_factory=list)
+    frame_time: float = 0.0
+    motion: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    warnings: list[str] = field(default_factory=list)
+
+    @property
+    def n_channels(self) -> int:
+        """Total number of channels C."""
+        return sum(len(c) for c in self.channels)
+
+
+class _Tokens:
+    """Whitespace tokens of the HIERARCHY section with line numbers for errors."""
+
+    def __init__(self, lines: list[str], path: str) -> None:
+        self.items = [(tok, i + 1) for i, line in enumerate(lines) for tok in line.split()]
+        self.pos = 0
+        self.path = path
+
+    def next(self, what: str) -> tuple[str, int]:
+        if self.pos >= len(self.items):
+            raise InputError(self.path, f"file ends inside HIERARCHY (expected {what})")
+        item = self.items[self.pos]
+        self.pos += 1
+        return item
+
+    def expect(self, word: str) -> int:
+        tok, line = self.next(word)
+        if tok != word:
+            raise InputError(self.path, f"line {line}: expected {word!r}, found {tok!r}")
+        return line
+
+    def number(self, what: str) -> float:
+        tok, line = self.next(what)
+        try:
+            value = float(tok)
+        except ValueError:
+            raise InputError(self.path, f"line {line}: {what} {tok!r} is not a number") from None
+        if not np.isfinite(value):
+            raise InputError(self.path, f"line {line}: {what} {tok!r} is not finite")
+        return value
+
+
+def _parse_joint(tok: _Tokens, sk: BvhSkeleton, name: str, parent: int, offsets: list) -> None:
+    path = tok.path
+    if name in sk.names:
+        raise InputError(path, f"joint {name!r} is defined twice")
+    index = len(sk.names)
+    sk.names.append(name)
+    sk.parents.append(parent)
+    tok.expect("{")
+    tok.expect("OFFSET")
+    offsets.append([tok.number("OFFSET value") for _ in range(3)])
+    word, line = tok.next("CHANNELS")
+    channels: list[str] = []
+    if word == "CHANNELS":
+        n = tok.number("channel count")
+        if n != int(n) or not 0 <= n <= 6:
+            raise InputError(path, f"line {line}: joint {name!r} has a bad channel count {n:g}")
+        for _ in range(int(n)):
+            ch, cline = tok.next("a channel name")
+            if ch not in _POSITION + _ROTATION:
+                raise InputError(path, f"line {cline}: joint {name!r}: unknown channel {ch!r}")
+            if ch in channels:
+                raise InputError(path, f"line {cline}: joint {name!r}: channel {ch} repeated")
+            channels.append(ch)
+        word, line = tok.next("JOINT, End Site or }")
+    sk.channels.append(channels)
+    sk.first_channel.append(sum(len(c) for c in sk.channels[:-1]))
+    while word != "}":
+        if word == "JOINT":
+            child, _ = tok.next("a joint name")
+            _parse_joint(tok, sk, child, index, offsets)
+        elif word == "End":
+            tok.expect("Site")
+            tok.expect("{")
+            tok.expect("OFFSET")
+            end = np.array([tok.number("OFFSET value") for _ in range(3)])
+            tok.expect("}")
+            sk.end_sites.append((index, end))
+        else:
+            raise InputError(path, f"line {line}: expected JOINT, End Site or '}}', found {word!r}")
+        word, line = tok.next("JOINT, End Site or }")
+
+
+def parse_bvh(path: str | os.PathLike[str]) -> BvhSkeleton:
+    """Parse a BVH file into a :class:`BvhSkeleton` (no kinematics, file units).
+
+    Raises
+    ------
+    InputError
+        On anything that is not a complete, consistent BVH file.
+    """
+    shown = os.fspath(path)
+    try:
+        with open(path, "rb") as f:
+            raw = f.read()
+    except OSError as err:
+        raise InputError(shown, f"cannot read: {err.strerror or err}") from None
+    if not raw.strip():
+        raise InputError(shown, "empty file")
+    if b"\x00" in raw:
+        raise InputError(shown, "not a BVH file (binary data)")
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        raise InputError(shown, "not a BVH file (not text)") from None
+    lines = text.splitlines()
+    first = next((i for i, s in enumerate(lines) if s.strip()), 0)
+    if lines[first].strip().upper() != "HIERARCHY":
+        raise InputError(shown, f"line {first + 1}: not a BVH file (no HIERARCHY header)")
+    motion_at = next((i for i, s in enumerate(lines) if s.strip() == "MOTION"), None)
+    if motion_at is None:
+        raise InputError(shown, "no MOTION section")
+
+    sk = BvhSkeleton()
+    tok = _Tokens(lines[first + 1 : motion_at], shown)
+    tok.items = [(t, n + first + 1) for t, n in tok.items]
+    offsets: list[list[float]] = []
+    word, line = tok.next("ROOT")
+    if word != "ROOT":
+        raise InputError(shown, f"line {line}: expected ROOT, found {word!r}")
+    root, _ = tok.next("the root's name")
+    _parse_joint(tok, sk, root, -1, offsets)
+    if tok.pos != len(tok.items):
+        extra, line = tok.items[tok.pos]
+        raise InputError(shown, f"line {line}: unexpected {extra!r} after the hierarchy")
+    sk.offsets = np.asarray(offsets, dtype=float)
+    _parse_motion(shown, lines, motion_at, sk)
+    return sk
+
+
+def _header_value(path: str, lines: list[str], i: int, key: str) -> str:
+    if i >= len(lines) or not lines[i].strip().startswith(key):
+        raise InputError(path, f"line {i + 1}: expected {key!r} after MOTION")
+    return lines[i].strip()[len(key) :].strip()
+
+
+def _parse_motion(path: str, lines: list[str], motion_at: int, sk: BvhSkeleton) -> None:
+    frames_text = _header_value(path, lines, motion_at + 1, "Frames:")
+    time_text = _header_value(path, lines, motion_at + 2, "Frame Time:")
+    try:
+        n_header = int(frames_text)
+        frame_time = float(time_text)
+    except ValueError:
+        where = f"lines {motion_at + 2}-{motion_at + 3}"
+        raise InputError(path, f"{where}: bad Frames / Frame Time values") from None
+    if not (np.isfinite(frame_time) and frame_time > 0):
+        raise InputError(path, f"line {motion_at + 3}: Frame Time must be positive: {time_text}")
+    sk.frame_time = frame_time
+    n_ch = sk.n_channels
+    body = enumerate(lines[motion_at + 3 :], start=motion_at + 3)
+    rows = [(i + 1, s) for i, s in body if s.strip()]
+    if not rows:
+        raise InputError(path, "MOTION section has no frames")
+    values: list[str] = []
+    for number, s in rows:
+        cells = s.split()
+        if len(cells) != n_ch:
+            hint = " (file truncated?)" if number == rows[-1][0] and len(cells) < n_ch else ""
+            raise InputError(path, f"line {number}: {len(cells)} values, expected {n_ch}{hint}")
+        values.extend(cells)
+    try:
+        motion = np.array(values, dtype=float).reshape(len(rows), n_ch)
+    except ValueError:
+        bad = next(
+            ((n, c) for n, s in rows for c in s.split() if not _is_float(c)), (rows[0][0], "?")
+        )
+        raise InputError(path, f"line {bad[0]}: {bad[1]!r} is not a number") from None
+    if not np.all(np.isfinite(motion)):
+        number = rows[int(np.nonzero(~np.isfinite(motion).all(axis=1))[0][0])][0]
+        raise InputError(path, f"line {number}: non-finite value")
+    if n_header != len(rows):
+        sk.warnings.append(f"header says {n_header} frames, file has {len(rows)}: used the data")
+    sk.motion = motion
+
+
+def _is_float(s: str) -> bool:
+    try:
+        float(s)
+    except ValueError:
+        return False
+    return True
