@@ -14,7 +14,9 @@ marker noise of about 1 mm RMS, two to four gaps of 20-60 ms. A left-arm file is
 Alongside each ``<name>.csv``:
 
 - ``<name>_truth.csv``: per frame ``frame, t`` (s), the hand pose ``x, y, z`` (m, the cluster
-  centroid) and ``qx, qy, qz, qw`` (hand frame: x lateral, y along the fingers, z dorsal), the
+  centroid) and ``qx, qy, qz, qw`` (hand frame: y along the fingers, z dorsal, x = y x z, which
+  points laterally for the right hand and medially for the left: the mirror image of a
+  right-handed frame, ``M R M``, is right-handed again), the
   ``aperture`` (m), the bottle pose and the ``phase`` label; a generic CSV that
   :func:`stages.ingest._csv.read_csv` reads;
 - ``<name>_manually_segmented.json``: the true phases (reach, grasp, lift, hold) in the format
