@@ -29,7 +29,7 @@ import numpy as np
 from stages.demonstration import Demonstration
 from stages.errors import InputError
 from stages.mirror._arm import ARMS, REFLECT, check_choice, detect_arm, should_reflect
-from stages.mirror._body_frame import BodyFrame, estimate_body_frame, up_vector
+from stages.mirror._body_frame import BodyFrame, auto_up, estimate_body_frame, up_vector
 from stages.mirror._handedness import FLIP_AXES, HANDEDNESS, handedness_plane
 from stages.mirror._plane import Plane, estimate_sagittal_plane, parse_plane
 from stages.mirror._reflection import (
@@ -108,7 +108,7 @@ def _resolve_up(up: str, demo: Demonstration) -> tuple[np.ndarray, str]:
         given = demo.info.get("up_axis")
         if isinstance(given, str) and given:
             return up_vector(given), f"{given} (from ingest)"
-        return up_vector("z"), "z (capture convention of Vicon, Qualisys and C3D)"
+        return auto_up(demo.markers)
     return up_vector(up), f"{up} (given)"
 
 
@@ -162,7 +162,8 @@ def mirror(demo: Demonstration, **params: Any) -> Demonstration:
     flip_axis : {"x", "y", "z"}
     up : str
         The capture's vertical (``x``, ``y``, ``z``, ``-x``, ...); ``auto`` takes
-        ``info["up_axis"]`` from ingest, else ``z``.
+        ``info["up_axis"]`` from ingest, else the capture axis nearest the trunk's long axis
+        (e.g. BVH ``Hips -> Head``: y), else ``z``.
     body_frame : {"auto", "torso", "capture"}
         ``auto`` builds the body frame when torso markers exist, ``torso`` requires it,
         ``capture`` keeps the capture frame.

@@ -34,6 +34,11 @@ from stages.mirror._plane import _mean_position, torso_markers
 from stages.mirror._sides import stem_of
 
 UP_CHOICES = ("x", "y", "z", "-x", "-y", "-z")
+#: midline markers high and low on the trunk, for the trunk's long axis
+_UPPER = ("HEAD", "NECK", "C7", "T1", "CLAV", "STRN", "STER", "STERNUM", "BACKTOP")
+_LOWER = ("HIPS", "PELVIS", "SACR", "LOWERBACK", "T10", "XIPH")
+#: the trunk axis is snapped to the nearest capture axis when within this angle (deg)
+SNAP_DEG = 45.0
 _FRONT = frozenset({"STRN", "STER", "STERNUM", "XIPH", "CLAV"})
 _BACK = frozenset({"C7", "T1", "T8", "T10", "BACKTOP"})
 
@@ -75,6 +80,40 @@ def up_vector(up: str) -> np.ndarray:
     v = np.zeros(3)
     v["xyz".index(s[-1])] = -1.0 if s.startswith("-") else 1.0
     return v
+
+
+def trunk_axis(markers: Mapping[str, np.ndarray]) -> tuple[np.ndarray, str] | None:
+    """The trunk's long axis (unit, pointing up) from a high and a low midline marker.
+
+    Uses the first present of ``HEAD, NECK, C7, T1, CLAV, STRN, ...`` and of ``HIPS, PELVIS,
+    SACR, LOWERBACK, T10, XIPH`` (time means). None when either is missing or they coincide.
+    """
+    names = list(markers)
+    stems = {}
+    for n in names:
+        if _mean_position(markers[n]) is not None:
+            stems.setdefault(stem_of(n, names), n)
+    upper = next((stems[s] for s in _UPPER if s in stems), None)
+    lower = next((stems[s] for s in _LOWER if s in stems), None)
+    if upper is None or lower is None:
+        return None
+    v = _mean_position(markers[upper]) - _mean_position(markers[lower])
+    if np.linalg.norm(v) < 0.05:
+        return None
+    return v / np.linalg.norm(v), f"{lower} -> {upper}"
+
+
+def auto_up(markers: Mapping[str, np.ndarray]) -> tuple[np.ndarray, str]:
+    """The capture's vertical when nobody said: the capture axis nearest the trunk axis
+    (within :data:`SNAP_DEG`), else z (the convention of Vicon, Qualisys and C3D)."""
+    found = trunk_axis(markers)
+    if found is not None:
+        v, how = found
+        k = int(np.argmax(np.abs(v)))
+        if np.degrees(np.arccos(min(1.0, abs(v[k])))) <= SNAP_DEG:
+            axis = ("-" if v[k] < 0 else "") + "xyz"[k]
+            return up_vector(axis), f"{axis} (the capture axis nearest the trunk, {how})"
+    return up_vector("z"), "z (capture convention of Vicon, Qualisys and C3D)"
 
 
 def estimate_body_frame(

@@ -29,16 +29,19 @@ from stages.mirror._sides import side_and_mirror, stem_of
 PAIR_STEMS = frozenset(
     {
         "SHO", "SHOULDER", "ACR", "ACROMION", "CLAV", "ASI", "ASIS", "PSI", "PSIS", "STER",
-        "BACK", "UPLEG", "HIPJOINT", "HIP", "CHEST",
+        "BACK", "UPLEG", "HIPJOINT", "HIP", "CHEST", "ARM",
     }
 )  # fmt: skip
 #: stems of torso markers on the body's midline
 MIDLINE_STEMS = frozenset(
     {
         "STRN", "STER", "STERNUM", "XIPH", "CLAV", "C7", "T1", "T8", "T10", "SACR", "HIPS",
-        "SPINE", "LOWERBACK", "NECK", "BACKTOP", "CHEST", "PELVIS",
+        "SPINE", "LOWERBACK", "NECK", "HEAD", "BACKTOP", "CHEST", "PELVIS",
     }
 )  # fmt: skip
+
+#: a left/right pair closer than this (m) gives no direction (e.g. coinciding BVH joints)
+MIN_PAIR_WIDTH = 0.02
 
 _NAMED = {"yz": (1.0, 0.0, 0.0), "xz": (0.0, 1.0, 0.0), "xy": (0.0, 0.0, 1.0)}
 PLANE_CHOICES = "auto, yz, xz, xy or NX,NY,NZ,D"
@@ -84,6 +87,8 @@ def _mean_position(track: np.ndarray) -> np.ndarray | None:
 def torso_markers(markers: Mapping[str, np.ndarray]) -> tuple[list[tuple[str, str]], list[str]]:
     """Torso marker pairs (left name, right name) and midline names that have samples.
 
+    A pair counts when its markers are at least :data:`MIN_PAIR_WIDTH` apart on average.
+
     Parameters
     ----------
     markers : mapping of str to ndarray, shape (T, 3)
@@ -101,7 +106,9 @@ def torso_markers(markers: Mapping[str, np.ndarray]) -> tuple[list[tuple[str, st
         side, other = side_and_mirror(name, names)
         stem = stem_of(name, names)
         if side == "left" and stem in PAIR_STEMS and other in names:
-            pairs.append((name, other))
+            gap = np.linalg.norm(_mean_position(markers[name]) - _mean_position(markers[other]))
+            if gap >= MIN_PAIR_WIDTH:  # BVH LeftShoulder/RightShoulder can share one point
+                pairs.append((name, other))
         elif side is None and stem in MIDLINE_STEMS:
             midline.append(name)
     return pairs, midline

@@ -102,3 +102,43 @@ def test_swapped_labels_show_in_the_check(synth) -> None:
 def test_bad_up_axis(bad: str) -> None:
     with pytest.raises(InputError, match="--up must be one of"):
         up_vector(bad)
+
+
+def test_up_from_the_trunk_axis(synth) -> None:
+    """No up from ingest: the capture axis nearest Hips -> Head is taken (BVH is y up)."""
+    to_y_up = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
+    body = synth.scene("right", N)
+    body["Hips"] = np.tile([0.0, 0.0, -0.5], (N, 1))
+    body["Head"] = np.tile([0.05, 0.0, 0.25], (N, 1))  # a little forward: 4 deg off vertical
+    demo = synth.demo_from_markers(synth.place(body, to_y_up @ synth.yaw(20), (0, 0, 0)), "RHAN")
+    out = mirror(demo)
+    assert out.info["mirror"]["up"].startswith("y (the capture axis nearest the trunk, Hips")
+    ref = mirror(synth.demo_from_markers(synth.place(body), "RHAN"))
+    np.testing.assert_allclose(out.position, ref.position, atol=1e-12)
+
+
+def test_coinciding_pair_is_ignored(synth) -> None:
+    """BVH LeftShoulder/RightShoulder joints can sit at one point: no direction, not a NaN frame."""
+    demo = synth.demo_from_markers(synth.place(synth.scene("right", N)), "RHAN")
+    point = np.tile([0.1, 0.2, 1.3], (N, 1))
+    bare = {k: v for k, v in demo.markers.items() if "HAN" in k}
+    out = mirror(demo.replace(markers={**bare, "LeftShoulder": point, "RightShoulder": point}))
+    assert out.frame_id == "capture"
+    assert np.all(np.isfinite(out.position))
+
+
+def test_real_bvh_body_frame(data_dir) -> None:
+    """CMU BVH: y up from Hips -> Head, the body frame from LeftArm/RightArm and the hips."""
+    from stages.ingest import ingest_file
+
+    demo = ingest_file(
+        data_dir / "cmu_bvh" / "01_01.bvh", body="RightHand",
+        body_markers="Hips,Head,LeftArm,RightArm,LeftUpLeg,RightUpLeg",
+    )  # fmt: skip
+    out = mirror(demo)
+    m = out.info["mirror"]
+    assert m["up"].startswith("y ") and out.frame_id == "body"
+    assert m["body_frame"]["pairs"] == [["LeftArm", "RightArm"], ["LeftUpLeg", "RightUpLeg"]]
+    # the head above the origin, the arms level on either side
+    assert out.markers["Head"][:, 2].mean() > 0
+    assert out.markers["LeftArm"][:, 1].mean() > 0 > out.markers["RightArm"][:, 1].mean()

@@ -108,7 +108,7 @@ def test_vertical_constraint() -> None:
     ],
 )  # fmt: skip
 def test_torso_markers_of_the_real_formats(names, pairs, midline) -> None:
-    markers = {m: np.ones((3, 3)) for m in names}
+    markers = {m: np.full((3, 3), 0.1 * i) for i, m in enumerate(names)}  # 17 cm apart or more
     got_pairs, got_mid = torso_markers(markers)
     assert got_pairs == [tuple(p) for p in pairs]
     assert got_mid == midline
@@ -121,6 +121,13 @@ def test_no_torso_pair_is_a_clear_input_error() -> None:
     line = exc.value.line()
     assert line.startswith("run1.tsv: --plane auto needs a left/right pair of torso markers")
     assert "Hand top, STRN, Shoulder" in line and "\n" not in line
+
+
+def test_coinciding_pair_does_not_count() -> None:
+    right = np.ones((5, 3))
+    right[:, 0] += 0.019  # 1.9 cm apart: below MIN_PAIR_WIDTH
+    markers = {"LeftShoulder": np.ones((5, 3)), "RightShoulder": right}
+    assert torso_markers(markers) == ([], [])
 
 
 def test_all_empty_pair_does_not_count() -> None:
