@@ -1,0 +1,141 @@
+"""The evaluate step: any logs in, ``/eval/metrics`` and ``report.html`` out.
+
+Each input is recognised by the stage in its provenance (or by its topics): ingest and mirror
+logs give demonstrations, fit and generalize logs reproductions (``/dmp/rollout/pose``), paired
+with the demonstration they were fitted to when that log is among the inputs (by its sha256 in
+the fit's provenance), simulate logs the ``/sim/*`` states and ``/sim/metrics``; generalize logs
+may carry leave-one-out errors in their provenance info (``loo``). ``/eval/metrics`` holds one
+``diagnostic_msgs/msg/DiagnosticStatus`` per item (level OK when every check passes, ERROR when
+one fails, values = the metrics as KeyValue).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pipeline.codecs.demo import read_demo
+from pipeline.export import atomic_output
+from pipeline.log import LogReader, LogWriter
+from pipeline.messages import header, msgclass
+from pipeline.provenance import Provenance, sha256_file
+from stages.evaluate import Evaluation, Metric, Reproduction, Simulation, evaluate, report_html
+
+STAGE = "evaluate"
+DEFAULTS: dict[str, Any] = {"report": None, "figures": True, "title": "imitate report"}
+
+
+def _item_name(path: Path, reader: LogReader) -> str:
+    prov = reader.provenance
+    stage = prov.stage if prov is not None else "log"
+    parent = path.parent.name
+    stem = path.stem if parent in ("", stage, ".") else f"{parent}/{path.stem}"
+    return f"{stage}:{stem}"
+
+
+def _simulation(name: str, reader: LogReader) -> Simulation:
+    ee, tgt, obj = (reader.poses(t) for t in ("/sim/ee_pose", "/sim/ee_target",
+                                             "/sim/object/pose"))
+    gripper = reader.scalars("/sim/gripper")[1] if "/sim/gripper" in reader.topics else None
+    qd = None
+    if "/sim/joint_states" in reader.topics:
+        qd = reader.joint_states("/sim/joint_states").velocity
+    logged: dict[str, float] = {}
+    if "/sim/metrics" in reader.topics:
+        for m in reader.messages("/sim/metrics"):
+            for status in m.msg.status:
+                for kv in status.values:
+                    try:
+                        logged[kv.key] = float(kv.value)
+                    except ValueError:
+                        continue
+    frames = []
+    if "/sim/camera/image" in reader.topics:
+        frames = [bytes(m.msg.data) for m in reader.messages("/sim/camera/image")]
+    return Simulation(name, ee.t_ns / 1e9, ee.position, ee.orientation, tgt.position,
+                      tgt.orientation, obj.position, gripper, qd, logged, frames)
+
+
+def _rollout(name: str, reader: LogReader, demos_by_sha: dict[str, Any]) -> Reproduction:
+    ps = reader.poses("/dmp/rollout/pose")
+    prov = reader.provenance
+    demo = None
+    if prov is not None and prov.inputs:
+        demo = demos_by_sha.get(prov.inputs[0]["sha256"])
+        labels = prov.params.get("segment") or prov.params.get("segments")
+        if demo is not None and labels:
+            labels = [labels] if isinstance(labels, str) else list(labels)
+            chosen = [s for s in demo.segments if s.label in labels]
+            if chosen:
+                demo = demo.slice(min(s.start for s in chosen), max(s.end for s in chosen))
+    t = (ps.t_ns - ps.t_ns[0]) / 1e9
+    return Reproduction(name, demo, t, ps.position, ps.orientation)
+
+
+def collect(inputs: list[Path]) -> dict[str, Any]:
+    """Read every input log into the in-memory objects :func:`stages.evaluate.evaluate` takes."""
+    readers = [(p, LogReader(p)) for p in inputs]
+    demos: dict[str, Any] = {}
+    by_sha: dict[str, Any] = {}
+    reproductions, simulations, extra = [], [], []
+    generalization: dict[str, dict[str, float]] = {}
+    for path, reader in readers:
+        name = _item_name(path, reader)
+        if "/demo/pose" in reader.topics or "/demo/joints" in reader.topics:
+            demo = read_demo(reader)
+            demos[name] = demo
+            by_sha[sha256_file(path)] = demo
+    for path, reader in readers:
+        name = _item_name(path, reader)
+        if "/dmp/rollout/pose" in reader.topics:
+            reproductions.append(_rollout(name, reader, by_sha))
+        if "/sim/ee_pose" in reader.topics:
+            simulations.append(_simulation(name, reader))
+        prov = reader.provenance
+        loo = (prov.info.get("loo") if prov is not None else None) or {}
+        for method, values in loo.items():
+            generalization[method] = {k: float(v) for k, v in values.items()}
+    return {"demos": demos, "reproductions": reproductions, "simulations": simulations,
+            "generalization": generalization or None, "extra": extra}
+
+
+def _diagnostics(ev: Evaluation) -> Any:
+    Status = msgclass("diagnostic_msgs/msg/DiagnosticStatus")
+    KV = msgclass("diagnostic_msgs/msg/KeyValue")
+    by_item: dict[str, list[Metric]] = {}
+    for m in ev.metrics:
+        by_item.setdefault(m.item, []).append(m)
+    statuses = []
+    for item, metrics in by_item.items():
+        judged = [m for m in metrics if m.passed is not None]
+        failed = [m for m in judged if not m.passed]
+        level = Status.ERROR if failed else Status.OK
+        msg = f"{len(judged) - len(failed)}/{len(judged)} checks passed"
+        if failed:
+            msg += "; failed: " + ", ".join(m.name for m in failed)
+        values = [KV(key=m.name, value=repr(float(m.value))) for m in metrics]
+        statuses.append(Status(level=np.int8(level).item(), name=item, message=msg,
+                               hardware_id="imitate", values=values))
+    return msgclass("diagnostic_msgs/msg/DiagnosticArray")(header=header(0, ""),
+                                                           status=statuses)
+
+
+def run(inputs: list[Path], output: Path, params: dict[str, Any], provenance: Provenance) -> str:
+    """Evaluate ``inputs``; write ``/eval/metrics`` to ``output`` and the report."""
+    got = collect(inputs)
+    ev = evaluate(figures=bool(params["figures"]), **got)
+    report_dir = Path(params["report"]) if params["report"] else output.parent / "report"
+    with LogWriter(output, provenance) as log:
+        log.write("/eval/metrics", "diagnostic_msgs/msg/DiagnosticArray", _diagnostics(ev), 0)
+        log.add_info(failed=[f"{m.item} {m.name}" for m in ev.failed])
+    names = ", ".join(sorted(p.name for p in inputs))
+    page = report_html(ev, params["title"], f"inputs: {names}")
+    atomic_output(report_dir / "report.html",
+                  lambda p: p.write_text(page, encoding="utf-8"))
+    judged = [m for m in ev.metrics if m.passed is not None]
+    return (f"evaluate: {len(inputs)} logs, {len(ev.metrics)} metrics, "
+            f"{len(judged) - len(ev.failed)}/{len(judged)} checks passed -> {output}, "
+            f"{os.fspath(report_dir / 'report.html')}")

@@ -1,0 +1,98 @@
+"""The self-contained ``report.html``: every image embedded as a data URI, no external files."""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+from stages.evaluate._table import Metric
+
+STYLE = """
+body{font-family:system-ui,-apple-system,Segoe UI,Roboto,sans-serif;margin:2em auto;
+max-width:1150px;color:#222;line-height:1.4}
+h1{font-size:1.6em;margin-bottom:.2em} h2{border-bottom:1px solid #ddd;padding-bottom:.2em;
+margin-top:1.6em} .sub{color:#666} img{max-width:100%;margin:.4em 0}
+table{border-collapse:collapse;font-size:.9em;width:100%} th,td{padding:.25em .6em;
+border-bottom:1px solid #eee;text-align:left} td.num{text-align:right;font-variant-numeric:
+tabular-nums} .pass{color:#1a7f37;font-weight:600} .fail{color:#cf222e;font-weight:600}
+.summary{display:flex;gap:1em;margin:1em 0} .card{border:1px solid #ddd;border-radius:6px;
+padding:.6em 1em} .card b{font-size:1.4em}
+"""
+
+
+@dataclass
+class Section:
+    """A titled part of the report: text, then images (PNG or GIF bytes)."""
+
+    title: str
+    text: str = ""
+    images: list[tuple[str, bytes]] = field(default_factory=list)  # (mime, bytes)
+
+
+def data_uri(mime: str, data: bytes) -> str:
+    """``data:<mime>;base64,...``."""
+    return f"data:{mime};base64,{base64.b64encode(data).decode('ascii')}"
+
+
+def gif_from_jpegs(frames: Sequence[bytes], fps: float = 10.0) -> bytes:
+    """An animated GIF of JPEG frames (Pillow)."""
+    from PIL import Image
+
+    images = [Image.open(io.BytesIO(f)).convert("P", palette=Image.Palette.ADAPTIVE)
+              for f in frames]
+    buf = io.BytesIO()
+    images[0].save(buf, format="GIF", save_all=True, append_images=images[1:],
+                   duration=int(1000 / fps), loop=0)
+    return buf.getvalue()
+
+
+def _fmt(value: float) -> str:
+    if value != value:  # NaN
+        return "n/a"
+    if value == 0 or 1e-3 <= abs(value) < 1e5:
+        return f"{value:.4g}"
+    return f"{value:.3e}"
+
+
+def metrics_table(metrics: Sequence[Metric]) -> str:
+    """Every metric with its threshold and pass/fail."""
+    rows = []
+    for m in metrics:
+        verdict = m.passed
+        cls, word = ("", "") if verdict is None else (("pass", "pass") if verdict
+                                                        else ("fail", "FAIL"))
+        rows.append(
+            f"<tr><td>{html.escape(m.item)}</td><td>{html.escape(m.name)}</td>"
+            f"<td class='num'>{_fmt(m.value)}</td><td>{html.escape(m.unit)}</td>"
+            f"<td>{html.escape(m.threshold_text())}</td><td class='{cls}'>{word}</td></tr>"
+        )
+    return ("<table><tr><th>item</th><th>metric</th><th>value</th><th>unit</th>"
+            "<th>threshold</th><th>result</th></tr>" + "".join(rows) + "</table>")
+
+
+def render_html(title: str, subtitle: str, sections: Sequence[Section],
+                metrics: Sequence[Metric]) -> str:
+    """The whole report as one HTML string."""
+    judged = [m for m in metrics if m.passed is not None]
+    passed = sum(bool(m.passed) for m in judged)
+    parts = [
+        "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>",
+        f"<title>{html.escape(title)}</title><style>{STYLE}</style></head><body>",
+        f"<h1>{html.escape(title)}</h1><div class='sub'>{html.escape(subtitle)}</div>",
+        "<div class='summary'>",
+        f"<div class='card'><b>{passed}/{len(judged)}</b><br>checks passed</div>",
+        f"<div class='card'><b>{len(metrics)}</b><br>metrics</div></div>",
+    ]
+    for sec in sections:
+        parts.append(f"<h2>{html.escape(sec.title)}</h2>")
+        if sec.text:
+            parts.append(f"<p>{html.escape(sec.text)}</p>")
+        for mime, data in sec.images:
+            parts.append(f"<img alt='{html.escape(sec.title)}' src='{data_uri(mime, data)}'>")
+    parts.append("<h2>All metrics</h2>")
+    parts.append(metrics_table(metrics))
+    parts.append("</body></html>\n")
+    return "".join(parts)

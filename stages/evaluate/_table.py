@@ -1,0 +1,63 @@
+"""Metrics with thresholds: what passed and what did not."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+#: (comparison, threshold, why) per metric name; metrics not listed are reported without one
+THRESHOLDS: dict[str, tuple[str, float, str]] = {
+    "reproduction.position_rmse_m": ("<=", 0.002, "fit goal: 2 mm with 50 basis functions"),
+    "reproduction.orientation_rmse_deg": ("<=", 1.0, "fit goal: 1 deg"),
+    "reproduction.goal_error_m": ("<=", 0.002, "the DMP reaches its goal"),
+    "simulation.lifted_height_m": (">=", 0.15, "the bottle is held up"),
+    "simulation.held_at_end": (">=", 1.0, "still in the hand at the end"),
+    "simulation.tracking_rms_mm": ("<=", 5.0, "torque control tracks the DMP"),
+    "simulation.max_joint_speed_ratio": ("<=", 1.0, "within the Jaco's joint speed limits"),
+    "generalization.lwr_vs_best_baseline": ("<", 1.0, "LWR beats every baseline"),
+    "mirror.consistency_ratio": ("<=", 1.0, "mirroring adds no difference beyond repetition"),
+}
+
+
+@dataclass(frozen=True)
+class Metric:
+    """One measured value of one item (a demonstration, a fit, a simulation, ...)."""
+
+    item: str
+    name: str
+    value: float
+    unit: str = ""
+
+    @property
+    def rule(self) -> tuple[str, float, str] | None:
+        """The threshold that applies, if any."""
+        return THRESHOLDS.get(self.name)
+
+    @property
+    def passed(self) -> bool | None:
+        """True/False against the threshold; None when there is none or the value is NaN."""
+        rule = self.rule
+        if rule is None or not math.isfinite(self.value):
+            return None
+        op, limit, _ = rule
+        return {"<=": self.value <= limit, "<": self.value < limit,
+                ">=": self.value >= limit, ">": self.value > limit}[op]
+
+    def threshold_text(self) -> str:
+        """e.g. ``<= 0.002``."""
+        rule = self.rule
+        return "" if rule is None else f"{rule[0]} {rule[1]:g}"
+
+
+def unit_of(name: str) -> str:
+    """Unit from the metric name's suffix."""
+    for suffix, unit in (("_m", "m"), ("_mm", "mm"), ("_deg", "deg"), ("_s", "s"),
+                         ("_mps", "m/s"), ("_hz", "Hz")):
+        if name.endswith(suffix):
+            return unit
+    return ""
+
+
+def metrics_from(item: str, group: str, values: dict[str, float]) -> list[Metric]:
+    """``Metric`` rows named ``group.key`` for every value."""
+    return [Metric(item, f"{group}.{k}", float(v), unit_of(k)) for k, v in values.items()]

@@ -1,0 +1,106 @@
+"""Evaluate's metrics on constructed inputs with known answers."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from stages.demonstration import Demonstration
+from stages.evaluate import Reproduction, Simulation, evaluate
+from stages.evaluate._items import simulation_metrics
+from stages.evaluate._metrics import angle_between, compare_paths, log_dimensionless_jerk
+
+
+def _min_jerk(n: int = 400, T: float = 1.5, D: float = 0.3) -> tuple[np.ndarray, np.ndarray]:
+    t = np.linspace(0, T, n)
+    s = t / T
+    x = D * (10 * s**3 - 15 * s**4 + 6 * s**5)
+    return t, np.column_stack([x, 0.5 * x, np.zeros(n)])
+
+
+def test_identical_and_offset_paths() -> None:
+    t, P = _min_jerk()
+    Q = Rotation.from_rotvec(np.outer(np.linspace(0, 1, len(t)), [0, 0, 1.0])).as_quat()
+    same = compare_paths(t, P, Q, t, P, Q)
+    assert same["position_rmse_m"] == pytest.approx(0, abs=1e-15)
+    assert same["orientation_rmse_deg"] == pytest.approx(0, abs=1e-6)
+    shift = np.array([0.003, -0.004, 0.0])  # 5 mm everywhere
+    tilt = Rotation.from_rotvec([0.0, np.radians(2.0), 0.0])
+    Q2 = (Rotation.from_quat(Q) * tilt).as_quat()
+    off = compare_paths(t, P, Q, 2 * t, P + shift, -Q2)  # slower, sign-flipped quaternions
+    assert off["position_rmse_m"] == pytest.approx(0.005, rel=1e-9)
+    assert off["goal_error_m"] == pytest.approx(0.005, rel=1e-9)
+    assert off["orientation_rmse_deg"] == pytest.approx(2.0, rel=1e-6)
+    assert off["duration_ratio"] == pytest.approx(2.0)
+
+
+def test_angle_between_is_accurate_near_zero_and_pi() -> None:
+    axis = np.array([1.0, 2.0, 2.0]) / 3.0
+    for angle in (1e-9, 1e-4, np.pi - 1e-7, np.pi):
+        q = Rotation.from_rotvec(angle * axis).as_quat()
+        got = angle_between(np.array([[0, 0, 0, 1.0]]), q[None])[0]
+        assert got == pytest.approx(angle, rel=1e-7, abs=1e-15)
+
+
+def test_ldlj_of_minimum_jerk_matches_the_closed_form() -> None:
+    """Minimum jerk: integral of jerk^2 = 720 D^2 / T^5 and v_peak = 1.875 D / T, so
+    LDLJ = -ln(720 / 1.875^2) whatever D and T; central differences on 2000 samples are
+    second-order accurate (relative error ~ (1/n)^2 * O(100))."""
+    expected = -np.log(720 / 1.875**2)
+    for T, D in ((1.0, 0.3), (2.5, 0.05)):
+        t, P = _min_jerk(n=2000, T=T, D=D)
+        assert log_dimensionless_jerk(t, P) == pytest.approx(expected, abs=0.02)
+    # a jerkier path (a tremor on top) is less smooth
+    t, P = _min_jerk(n=2000)
+    P_tremor = P + 0.0005 * np.sin(2 * np.pi * 10 * t)[:, None]
+    assert log_dimensionless_jerk(t, P_tremor) < expected - 1.0
+
+
+def _sim(lift_at: float = 2.0, height: float = 0.2, offset_mm: float = 3.0) -> Simulation:
+    t = np.arange(0, 5, 0.01)
+    n = len(t)
+    target = np.column_stack([0.4 + 0.0 * t, 0.1 + 0.0 * t, 0.3 + 0.0 * t])
+    z_lift = np.clip((t - lift_at) / 0.5, 0, 1) * height
+    target[:, 2] += z_lift
+    ee = target + np.array([offset_mm / 1000, 0, 0])
+    obj = ee - np.array([0.0, 0.0, 0.1])  # rigidly in the hand
+    obj[t < lift_at, :] = obj[np.searchsorted(t, lift_at)]
+    q = np.tile([0, 0, 0, 1.0], (n, 1))
+    return Simulation("sim", t, ee, q, target, q, obj, np.ones(n))
+
+
+def test_simulation_metrics_on_a_constructed_lift() -> None:
+    m = simulation_metrics(_sim())
+    assert m["lifted_height_m"] == pytest.approx(0.2, abs=1e-12)
+    assert m["tracking_rms_mm"] == pytest.approx(3.0, rel=1e-9)
+    assert m["held_at_end"] == 1.0
+    # above 0.15 m from t = 2 + 0.5 * 0.75 = 2.375 s to the end (4.99 s), on a 10 ms grid
+    assert m["held_duration_s"] == pytest.approx(4.99 - 2.38, abs=0.011)
+    assert m["slip_mm"] == pytest.approx(0.0, abs=1e-9)
+    dropped = _sim(height=0.1)
+    assert simulation_metrics(dropped)["held_at_end"] == 0.0
+
+
+def test_thresholds_give_pass_and_fail() -> None:
+    t, P = _min_jerk()
+    Q = np.tile([0, 0, 0, 1.0], (len(t), 1))
+    demo = Demonstration(t=t, position=P, orientation=Q)
+    good = Reproduction("good", demo, t, P + 0.001, Q)
+    bad = Reproduction("bad", demo, t, P + 0.01, Q)
+    ev = evaluate({"d": demo}, [good, bad], [_sim()], figures=False)
+    verdict = {(m.item, m.name): m.passed for m in ev.metrics if m.passed is not None}
+    assert verdict[("good", "reproduction.position_rmse_m")] is True
+    assert verdict[("bad", "reproduction.position_rmse_m")] is False
+    assert verdict[("sim", "simulation.lifted_height_m")] is True
+    assert {(m.item, m.name) for m in ev.failed} == {("bad", "reproduction.position_rmse_m"),
+                                                     ("bad", "reproduction.goal_error_m")}
+
+
+def test_generalization_ratio() -> None:
+    table = {"lwr": {"path_error_m": 0.01, "goal_error_m": 0.005},
+             "nearest": {"path_error_m": 0.02, "goal_error_m": 0.01},
+             "mean": {"path_error_m": 0.04, "goal_error_m": 0.03}}
+    ev = evaluate(generalization=table, figures=False)
+    ratio = next(m for m in ev.metrics if m.name == "generalization.lwr_vs_best_baseline")
+    assert ratio.value == pytest.approx(0.5) and ratio.passed is True

@@ -1,0 +1,108 @@
+"""The evaluate step end to end on real stage outputs: /eval/metrics and a valid report."""
+
+from __future__ import annotations
+
+import base64
+import io
+import re
+import subprocess
+import sys
+from html.parser import HTMLParser
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from pipeline.log import LogReader
+from pipeline.steps import run_step
+from stages.synth import write_synthetic
+
+ROOT = Path(__file__).resolve().parents[2]
+VOID = {"meta", "img", "br", "hr", "link", "input"}
+
+
+class _Checker(HTMLParser):
+    def __init__(self) -> None:
+        super().__init__()
+        self.stack: list[str] = []
+        self.images: list[str] = []
+        self.errors: list[str] = []
+
+    def handle_starttag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
+        if tag == "img":
+            self.images.append(dict(attrs)["src"] or "")
+        if tag not in VOID:
+            self.stack.append(tag)
+
+    def handle_endtag(self, tag: str) -> None:
+        if not self.stack or self.stack[-1] != tag:
+            self.errors.append(f"unbalanced </{tag}>")
+        else:
+            self.stack.pop()
+
+
+@pytest.fixture(scope="module")
+def logs(tmp_path_factory: pytest.TempPathFactory) -> list[Path]:
+    folder = tmp_path_factory.mktemp("eval")
+    files = write_synthetic(folder / "synth", seed=5, positions=[(0.25, 0.3)])
+    out = []
+    for f in files:
+        arm = "RHAN" if f.arm == "right" else "LHAN"
+        ing = folder / f"ingest_{f.name}.mcap"
+        run_step("ingest", [folder / "synth" / f"{f.name}.csv"], ing,
+                 {"format": "vicon-csv", "body": arm})
+        mir = folder / f"mirror_{f.name}.mcap"
+        run_step("mirror", [ing], mir, {"target_arm": "right"})
+        out += [ing, mir]
+    return out
+
+
+def test_report_is_valid_html_with_every_image_embedded(logs: list[Path], tmp_path: Path
+                                                        ) -> None:
+    out = tmp_path / "eval.mcap"
+    proc = subprocess.run([sys.executable, "-m", "pipeline.cli", "evaluate", *map(str, logs),
+                           "-o", str(out), "--report", str(tmp_path / "rep")],
+                          capture_output=True, text=True, cwd=ROOT)
+    assert proc.returncode == 0, proc.stderr
+    assert len(proc.stdout.strip().splitlines()) == 1
+    page = (tmp_path / "rep" / "report.html").read_text(encoding="utf-8")
+    checker = _Checker()
+    checker.feed(page)
+    checker.close()
+    assert not checker.errors and checker.stack == []
+    assert checker.images, "the report has plots"
+    for src in checker.images:
+        m = re.fullmatch(r"data:image/(png|gif|jpeg);base64,([A-Za-z0-9+/=]+)", src)
+        assert m, src[:40]
+        Image.open(io.BytesIO(base64.b64decode(m.group(2)))).verify()
+    assert "http" not in page  # nothing external
+    msgs = list(LogReader(out).messages("/eval/metrics"))
+    assert len(msgs) == 1
+    statuses = {s.name: s for s in msgs[0].msg.status}
+    assert len(statuses) == len(logs)
+    keys = {kv.key for s in statuses.values() for kv in s.values}
+    assert {"demo.duration_s", "demo.path_length_m", "demo.ldlj"} <= keys
+    dur = [float(kv.value) for s in statuses.values() for kv in s.values
+           if kv.key == "demo.duration_s"]
+    assert all(np.isfinite(dur)) and min(dur) > 1.0
+
+
+def test_evaluate_is_deterministic(logs: list[Path], tmp_path: Path) -> None:
+    for name in ("a", "b"):
+        run_step("evaluate", logs, tmp_path / name / "eval.mcap", {})
+    a, b = tmp_path / "a", tmp_path / "b"
+    assert (a / "eval.mcap").read_bytes() == (b / "eval.mcap").read_bytes()
+    assert (a / "report" / "report.html").read_bytes() == \
+        (b / "report" / "report.html").read_bytes()
+
+
+def test_bad_input_exit_2_and_no_output(tmp_path: Path) -> None:
+    bad = tmp_path / "x.mcap"
+    bad.write_bytes(b"nope")
+    out = tmp_path / "eval.mcap"
+    proc = subprocess.run([sys.executable, "-m", "pipeline.cli", "evaluate", str(bad), "-o",
+                           str(out)], capture_output=True, text=True, cwd=ROOT)
+    assert proc.returncode == 2
+    assert proc.stderr.strip().startswith(f"imitate: error: {bad}: ")
+    assert not out.exists() and not (tmp_path / "report").exists()
