@@ -143,6 +143,10 @@ def _read_table(path: str) -> tuple[list[str], list[tuple[int, list[str]]]]:
     except csv.Error as err:
         raise InputError(path, f"not a well-formed CSV file: {err}") from None
     header = [h.strip() for h in rows[0]]
+    if len(header) > 1 and not header[-1] and all(not r or not r[-1].strip() for r in rows[1:]):
+        # a delimiter at the end of every line (some exporters write one): not a column
+        header.pop()
+        rows = [rows[0][:-1]] + [r[:-1] if r else r for r in rows[1:]]
     if len(header) < 1 or any(not h for h in header):
         raise InputError(path, f"line {at + 1}: header has an empty column name")
     if len(set(header)) != len(header):

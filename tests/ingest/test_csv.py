@@ -116,6 +116,14 @@ def test_gaps_are_nan(tmp_path):
     assert any("position only" in w for w in rec.warnings)
 
 
+def test_trailing_delimiter_and_crlf(tmp_path):
+    p = tmp_path / "trail.csv"
+    p.write_bytes(b"\xef\xbb\xbft;x;y;z;\r\n0;1;2;3;\r\n0.5;1;2;4;\r\n")
+    rec = read_csv(p)
+    np.testing.assert_array_equal(rec.position, [[1, 2, 3], [1, 2, 4]])
+    np.testing.assert_array_equal(rec.t, [0, 0.5])
+
+
 def test_ue_adl_joint_angle_file(data_dir):
     path = data_dir / "ue_adl" / "ADL001DR1angles.csv"
     names = ["elbow flexion-extension", "wrist flexion-extension"]
