@@ -23,6 +23,7 @@ import numpy as np
 
 from stages.generalize._methods import METHODS
 from stages.generalize._model import Generalizer
+from stages.generalize._rollout import rollout
 
 Rollout = Callable[[dict[str, Any], dict[str, Any]], tuple[np.ndarray, np.ndarray]]
 
@@ -40,13 +41,7 @@ class Demo:
 
 def rollout_positions(params: dict[str, Any], dt: float = 0.01) -> tuple[np.ndarray, np.ndarray]:
     """Rollout of a parameter dict (``DMP`` with 3 dims or ``CartesianDMP``): (t, P (T, 3))."""
-    import dmp
-
-    kind = params.get("kind", "position")
-    if kind == "position":
-        t, Y = dmp.DMP.from_params(params).rollout(dt=dt)
-        return t, Y[:, :3]
-    t, P, _ = dmp.CartesianDMP.from_params(params).rollout(dt=dt)
+    t, P, _ = rollout(params, dt)
     return t, P
 
 
@@ -64,6 +59,7 @@ def compare(t_pred: np.ndarray, P_pred: np.ndarray, t: np.ndarray, P: np.ndarray
 
 def leave_one_out(demos: list[Demo], methods: tuple[str, ...] = METHODS,
                   task_slice: slice | None = None, dt: float = 0.01,
+                  criterion: str = "parameters", groups: list[list[int]] | None = None,
                   rollout: Callable[[dict[str, Any], float], tuple[np.ndarray, np.ndarray]]
                   = rollout_positions) -> dict[str, np.ndarray]:
     """Per method, an array (n, 3) of (path, goal, duration) errors of each held-out demo."""
@@ -76,7 +72,8 @@ def leave_one_out(demos: list[Demo], methods: tuple[str, ...] = METHODS,
         errs = np.empty((n, 3))
         for k in range(n):
             keep = [i for i in range(n) if i != k]
-            g = Generalizer(method=m, task_slice=task_slice).fit(
+            g = Generalizer(method=m, task_slice=task_slice, criterion=criterion,
+                            groups=groups).fit(
                 X[keep], [demos[i].params for i in keep])
             p = g.predict(X[k], start=demos[k].start)
             tp, Pp = rollout(p, dt)

@@ -13,7 +13,9 @@ relative to the task position when the task has one.  Then
 * ``lwr`` -- locally weighted regression (:class:`dmp._lwr.LWR`), bandwidth and ridge chosen by
   leave-one-out.
 
-Distances for ``nearest`` use the same standardized metric as the LWR, diag(1 / s_j^2).
+Distances for ``nearest`` use the same base metric as the LWR: one length scale per group of
+task columns (``groups``, e.g. one per 3-D position: ``dmp._lwr.isotropic_metric``), or
+diag(1 / s_j^2) when no groups are given.
 """
 
 from __future__ import annotations
@@ -22,35 +24,43 @@ from typing import Any
 
 import numpy as np
 
-from dmp._lwr import LWR
+from dmp._lwr import LWR, isotropic_metric
 
 METHODS = ("lwr", "nearest", "mean", "linear")
 #: ridge grid searched by leave-one-out (dimensionless, see dmp._lwr)
-REGULARIZATION_GRID = (1e-6, 1e-4, 1e-2, 1.0)
+REGULARIZATION_GRID = (1e-6, 1e-4, 1e-2, 1.0, 1e2)
 
 
 class Predictor:
     """``fit(X, P)`` then ``predict(Xq)`` -> rows of P; ``method`` one of :data:`METHODS`."""
 
     def __init__(self, method: str = "lwr", regularization: Any = REGULARIZATION_GRID,
-                 bandwidth: Any = "loo") -> None:
+                 bandwidth: Any = "loo", groups: list[list[int]] | None = None) -> None:
         if method not in METHODS:
             raise ValueError(f"method must be one of {METHODS}, not {method!r}")
         self.method = method
         self.regularization = regularization
         self.bandwidth = bandwidth
+        self.groups = groups
 
-    def fit(self, X: np.ndarray, P: np.ndarray) -> Predictor:
+    def fit(self, X: np.ndarray, P: np.ndarray, output_metric: np.ndarray | None = None
+            ) -> Predictor:
+        """Learn from task parameters X (n, d) and parameter rows P (n, p).
+
+        ``output_metric`` (p, p): the LWR's leave-one-out criterion (``dmp._lwr.LWR.fit``).
+        """
         X = np.asarray(X, float)
         P = np.asarray(P, float)
         if X.ndim != 2 or P.ndim != 2 or X.shape[0] != P.shape[0]:
             raise ValueError(f"X {X.shape} and P {P.shape} must be (n, d) and (n, p)")
         self.X_, self.P_ = X, P
-        s = X.std(axis=0)
-        self.inv_scale_ = np.where(s > 0, 1.0 / np.where(s > 0, s, 1.0), 0.0)
+        groups = self.groups if self.groups is not None else [[j] for j in range(X.shape[1])]
+        self.metric_ = isotropic_metric(X, groups)
+        self.inv_scale_ = np.sqrt(np.diag(self.metric_))
         if self.method in ("lwr", "linear"):
             bw = np.inf if self.method == "linear" else self.bandwidth
-            self.lwr_ = LWR(bandwidth=bw, regularization=self.regularization).fit(X, P)
+            self.lwr_ = LWR(bandwidth=bw, regularization=self.regularization,
+                            metric=self.metric_).fit(X, P, output_metric=output_metric)
         return self
 
     def predict(self, Xq: np.ndarray) -> np.ndarray:

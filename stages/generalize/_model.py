@@ -24,8 +24,10 @@ import numpy as np
 
 from stages.generalize._library import Layout, flatten, unflatten
 from stages.generalize._methods import Predictor
+from stages.generalize._rollout import trajectory_metric
 
 SEP = "/"
+CRITERIA = ("parameters", "entries", "entries_equal", "trajectory")
 
 
 def flat_dict(p: dict[str, Any], prefix: str = "") -> dict[str, Any]:
@@ -91,11 +93,26 @@ class Generalizer:
     method : {"lwr", "nearest", "mean", "linear"}
     task_slice : slice or None
         Columns of the task parameter that are a position the goal moves with.
+    regularization : float or sequence, optional
+        Ridge grid of the LWR (default ``_methods.REGULARIZATION_GRID``).
+    groups : list of list of int, optional
+        Task columns that share one length scale (a 3-D position each); default: each column
+        standardized on its own.
+    criterion : {"parameters", "entries", "entries_equal", "trajectory"}
+        Leave-one-out criterion of the LWR's bandwidth / ridge choice: ``"parameters"``
+        (default) the parameter error with every column standardized (``dmp._lwr``);
+        ``"entries"`` one scale per entry (all weights of a DMP share one); ``"entries_equal"``
+        the same with every entry counting equally; ``"trajectory"`` the path and goal error
+        the parameter errors cause (``_rollout.trajectory_metric``).  On the real libraries
+        (benchmarks/bench_generalize.py) none of the alternatives was better than the default
+        across libraries; ``"trajectory"`` was the worst and 20x slower.
     """
 
     method: str = "lwr"
     task_slice: slice | None = None
     regularization: Any = None
+    criterion: str = "parameters"
+    groups: list[list[int]] | None = None
     layout_: Layout | None = field(default=None, repr=False)
     predictor_: Predictor | None = field(default=None, repr=False)
     roles_: Roles | None = None
@@ -118,10 +135,50 @@ class Generalizer:
         P, layout = flatten(trimmed, quaternion_keys=roles.quaternions, goal_key=goal,
                             task_positions=tp)
         kw = {} if self.regularization is None else {"regularization": self.regularization}
-        self.predictor_ = Predictor(self.method, **kw).fit(X, P)
         self.layout_, self.roles_, self.X_ = layout, roles, X
         self.reference_ = flats[0]
+        metric = None
+        if self.criterion not in CRITERIA:
+            raise ValueError(f"criterion must be one of {CRITERIA}, not {self.criterion!r}")
+        if self.method in ("lwr", "linear") and P.shape[1]:
+            if self.criterion == "trajectory":
+                metric = self._metric(P, tp)
+            elif self.criterion in ("entries", "entries_equal"):
+                metric = self._entry_metric(P, self.criterion == "entries_equal")
+        self.predictor_ = Predictor(self.method, groups=self.groups, **kw).fit(
+            X, P, output_metric=metric)
         return self
+
+    def _metric(self, P: np.ndarray, tp: np.ndarray | None) -> np.ndarray:
+        """Trajectory-error metric of the LOO criterion, linearized at the library mean."""
+        tmean = None if tp is None else tp.mean(axis=0)
+
+        def decode(row: np.ndarray) -> dict[str, Any]:
+            out = unflatten(row, self.layout_, task_position=tmean)
+            for k in self._start_keys():
+                out[k] = self.reference_[k]
+            return nest_dict(out)
+
+        dur = self.layout_.columns("duration")
+        quats = [j for k, _, a, b, kind in self.layout_.entries if kind == "quaternion"
+                 for j in range(a, b)]
+        spread = P.std(axis=0)
+        return trajectory_metric(decode, P.mean(axis=0), spread,
+                                 None if dur is None else dur.start, quats)
+
+    def _entry_metric(self, P: np.ndarray, equal: bool) -> np.ndarray:
+        """One scale per parameter entry: diag(1 / mean variance of the entry's columns)."""
+        diag = np.zeros(P.shape[1])
+        var = P.var(axis=0)
+        for _, _, a, b, _ in self.layout_.entries:
+            v = var[a:b].mean()
+            if v > 0:
+                diag[a:b] = 1.0 / v / ((b - a) if equal else 1)
+        return np.diag(diag)
+
+    def _start_keys(self) -> tuple[str, ...]:
+        r = self.roles_
+        return r.start + ((r.start_orientation,) if r.start_orientation else ())
 
     def predict_row(self, Xq: np.ndarray) -> np.ndarray:
         """Predicted rows of P, (m, p)."""
@@ -142,8 +199,7 @@ class Generalizer:
         row = self.predict_row(xq)[0]
         tp = xq[self.task_slice] if self.task_slice is not None else None
         out = unflatten(row, self.layout_, task_position=tp)
-        for k in self.roles_.start + ((self.roles_.start_orientation,)
-                                      if self.roles_.start_orientation else ()):
+        for k in self._start_keys():
             v = self.reference_[k] if start is None or k not in start else start[k]
             out[k] = np.array(v, dtype=float, copy=True)
         return nest_dict(out)

@@ -89,6 +89,11 @@ def task_position_slice(task: str) -> slice | None:
     return None
 
 
+def task_groups(task: str) -> list[list[int]]:
+    """Columns of each kind (one 3-D position each): one length scale per group in the LWR."""
+    return [[3 * i, 3 * i + 1, 3 * i + 2] for i in range(len(parse_kinds(task)))]
+
+
 def task_matrix(demos: list[Demonstration], task: str = "object_start",
                 values: np.ndarray | None = None) -> np.ndarray:
     """Task parameters of a library, shape (n, d): from the data, or ``values`` from a config.
