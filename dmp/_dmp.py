@@ -304,15 +304,14 @@ class DMP:
             Yc, g, y0c, v0c = Y[a:b], goal[a:b], y0[a:b], v0[a:b]
             scale = self._scale(y0c, g)  # (c, d)
             if self.method == "trajectory":
-                target = (
-                    Yc
-                    - design["e00"][None, :, None] * y0c[:, None, :]
-                    - design["e01"][None, :, None] * v0c[:, None, :]
-                    - K * design["r1"][None, :, None] * g[:, None, :]
-                )
+                # W = P (Y - e00 y0 - e01 v0 - K r1 g [+ K rx (g - y0)]), the known parts
+                # projected once: one matrix product per block
+                pr = design["proj"]
+                Wc = design["solve"](Yc)
+                Wc -= (y0c[..., None] * pr["e00"] + v0c[..., None] * pr["e01"]
+                       + K * g[..., None] * pr["r1"])
                 if self.formulation == "hoffmann2009":
-                    target += K * design["rx"][None, :, None] * (g - y0c)[:, None, :]
-                Wc = design["solve"](target)
+                    Wc += K * (g - y0c)[..., None] * pr["rx"]
             else:
                 _, yd, ydd = local_polynomial(
                     s, np.moveaxis(Yc, 1, 0), self.derivative_window, self.derivative_order
@@ -376,16 +375,14 @@ class DMP:
             M = Phi
         G = M.T @ M
         G[np.diag_indices_from(G)] += self.regularization * np.trace(G) / G.shape[0]
-        cho = cho_factor(G)
-        Mt = np.ascontiguousarray(M.T)
+        Pm = cho_solve(cho_factor(G), M.T)  # (N, n): weights = Pm @ target
 
         def solve(target: np.ndarray) -> np.ndarray:
             """Weights (c, d, N) for targets (c, n, d)."""
-            c, n, d = target.shape
-            rhs = Mt @ np.moveaxis(target, 1, 0).reshape(n, c * d)  # (N, c*d)
-            w = cho_solve(cho, rhs)
-            return np.moveaxis(w.reshape(-1, c, d), 0, 2)
+            return np.tensordot(target, Pm, axes=([1], [1]))
 
+        if self.method == "trajectory":
+            out["proj"] = {k: Pm @ out[k] for k in ("e00", "e01", "r1", "rx")}
         out["solve"] = solve
         if len(_DESIGN_CACHE) >= 32:
             _DESIGN_CACHE.pop(next(iter(_DESIGN_CACHE)))

@@ -130,8 +130,13 @@ def response_operator(K: float, D: float, h: float, u: np.ndarray) -> np.ndarray
     Linear in ``u``: the trajectory-level fit uses it on the basis functions.
     """
     u = np.asarray(u, dtype=float)
-    y, _ = simulate_uniform(K, D, h, np.zeros((2, u.shape[1])), u)
-    return y
+    n = u.shape[0]
+    phi, p0, p1 = foh_matrices(float(K), float(D), float(h))
+    bd = phi @ p1 + p0 - p1
+    E = expm_free(K, D, np.arange(n) * h)
+    by, ay = _tf(phi, bd, (1.0, 0.0), p1[0])
+    # zero initial state: w_0 = -P1 u_0, whose free response is C exp(A s) w_0
+    return lfilter(by, ay, u, axis=0) - np.outer(E[:, 0, :] @ p1, u[0])
 
 
 def step(

@@ -1,0 +1,294 @@
+"""DMP speed and accuracy against movement_primitives and pydmps, in one process.
+
+Run: ``.venv/bin/python benchmarks/bench_dmp.py`` (no arguments; about a minute on 2 cores).
+
+Cases (the same demonstration and basis count for every library):
+  (a) 7-DOF joint demo, 1000 samples over 2 s, 50 basis functions per DOF;
+  (b) 3-D position + quaternion demo, 1000 samples over 2 s, 50 basis functions;
+  (c) batch: 10,000 7-DOF demos of 1000 samples fitted at once (target < 10 s on 2 cores);
+  (d) real data: the reach segments of the 20 ue_adl drinking trials (if the data is present).
+
+Times are the best of repeated runs (``time.perf_counter``). "cold" clears this project's caches
+(grid-dependent design matrices) before every call, "warm" reuses them (the same sample grid,
+as in repeated fits of equally sampled demonstrations or repeated rollouts). movement_primitives
+is timed with each of its step functions; the fastest (a Cython step) is the reference for the
+ratios. Reproduction error: RMSE against the demonstration at its own sample times.
+"""
+
+from __future__ import annotations
+
+import cProfile
+import io
+import os
+import pstats
+import sys
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from dmp import DMP, CartesianDMP
+from dmp import _dmp as _dmp_module
+from dmp._so3 import angle_between, quat_exp, quat_mul
+
+warnings.filterwarnings("ignore", category=DeprecationWarning)
+
+
+def best_time(fn, min_total=0.3, min_reps=3, max_reps=200):
+    """Best wall time of ``fn()`` over repeated calls."""
+    best, total, reps = float("inf"), 0.0, 0
+    while reps < min_reps or (total < min_total and reps < max_reps):
+        t0 = time.perf_counter()
+        fn()
+        dt = time.perf_counter() - t0
+        best, total, reps = min(best, dt), total + dt, reps + 1
+    return best
+
+
+def cold(fn):
+    def run():
+        _dmp_module._DESIGN_CACHE.clear()
+        return fn()
+    return run
+
+
+def minjerk(s):
+    return s**3 * (10 - 15 * s + 6 * s * s)
+
+
+def joint_demo(n=1000, T=2.0):
+    t = np.linspace(0, T, n)
+    s = t / T
+    rng = np.random.default_rng(0)
+    a = rng.uniform(-1.0, 1.0, 7)
+    b = rng.uniform(-0.3, 0.3, 7)
+    f = rng.uniform(1.0, 3.0, 7)
+    Y = a * minjerk(s)[:, None] + b * np.sin(np.pi * f * s[:, None]) * np.sin(np.pi * s)[:, None]
+    return t, Y + rng.uniform(-1, 1, 7)
+
+
+def pose_demo(n=1000, T=2.0):
+    t = np.linspace(0, T, n)
+    s = t / T
+    P = np.stack([0.4 * minjerk(s), 0.15 * np.sin(np.pi * s), 0.3 - 0.25 * minjerk(s)], 1)
+    v = np.stack([1.0 * minjerk(s), 0.4 * np.sin(np.pi * s) ** 2, -0.8 * minjerk(s)], 1)
+    q0 = np.array([0.2, -0.1, 0.3, 0.9])
+    Q = quat_mul(quat_exp(v), q0 / np.linalg.norm(q0))
+    return t, P, Q
+
+
+def rmse(a, b):
+    m = min(len(a), len(b))
+    return float(np.sqrt(np.mean(np.sum((np.asarray(a[:m]) - np.asarray(b[:m])) ** 2, axis=1))))
+
+
+def rot_err_deg(Qa, Qb):
+    m = min(len(Qa), len(Qb))
+    e = np.degrees(angle_between(Qa[:m], Qb[:m]))
+    return float(np.sqrt(np.mean(e**2))), float(e.max())
+
+
+def row(name, fit, roll, err, extra=""):
+    print(f"  {name:<34s} fit {fit * 1e3:9.3f} ms   rollout {roll * 1e3:9.3f} ms   "
+          f"RMSE {err:10.3e}{extra}")
+
+
+def case_joints():
+    print("(a) 7-DOF joint demo, 1000 samples, 50 basis")
+    t, Y = joint_demo()
+    dt = t[1] - t[0]
+    res = {}
+    for form in ("hoffmann2009", "ijspeert2013"):
+        d = DMP(7, 50, formulation=form)
+        fc = best_time(cold(lambda d=d: d.fit(t, Y)))
+        fw = best_time(lambda d=d: d.fit(t, Y))
+        rc = best_time(cold(lambda d=d: d.rollout(dt=dt)))
+        rw = best_time(lambda d=d: d.rollout(dt=dt))
+        err = rmse(d.rollout(dt=dt)[1], Y)
+        row(f"imitate {form} (cold)", fc, rc, err)
+        row(f"imitate {form} (warm)", fw, rw, err)
+        res[form] = (fc, fw, rc, rw, err)
+    mp = {}
+    try:
+        from movement_primitives.dmp import DMP as MPDMP
+        m = MPDMP(n_dims=7, execution_time=t[-1], dt=dt, n_weights_per_dim=50, int_dt=dt)
+        fit = best_time(lambda: m.imitate(t, Y))
+        for step in ("euler-cython", "rk4-cython", "euler", "rk4"):
+            roll = best_time(lambda step=step: m.open_loop(step_function=step), min_reps=2)
+            err = rmse(m.open_loop(step_function=step)[1], Y)
+            row(f"movement_primitives {step}", fit, roll, err)
+            mp[step] = (fit, roll, err)
+    except ImportError as e:
+        print(f"  movement_primitives not available: {e}")
+    try:
+        import pydmps
+        p = pydmps.DMPs_discrete(n_dmps=7, n_bfs=50, dt=1.0 / len(t))
+        fit = best_time(lambda: p.imitate_path(Y.T.copy()), min_reps=2)
+        roll = best_time(lambda: p.rollout(), min_reps=2)
+        row("pydmps", fit, roll, rmse(p.rollout()[0], Y), "  (own time base, run_time 1)")
+    except ImportError as e:
+        print(f"  pydmps not available: {e}")
+    if mp:
+        fastest = min(mp, key=lambda k: mp[k][1])
+        f_mp, r_mp, e_mp = mp[fastest][0], mp[fastest][1], mp[fastest][2]
+        fc, fw, rc, rw, err = res["hoffmann2009"]
+        print(f"  ratio vs movement_primitives ({fastest}): fit {f_mp / fc:.1f}x cold, "
+              f"{f_mp / fw:.1f}x warm (target >= 20x); rollout {r_mp / rc:.1f}x cold, "
+              f"{r_mp / rw:.1f}x warm (target >= 50x); error {e_mp / err:.0f}x lower "
+              f"(target >= 10x)")
+    return res, mp
+
+
+def case_pose():
+    print("(b) 3-D position + quaternion demo, 1000 samples, 50 basis")
+    t, P, Q = pose_demo()
+    dt = t[1] - t[0]
+    ours = {}
+    for refine in (2, 0):
+        c = CartesianDMP(50)
+        c.orientation.refine = refine
+        fc = best_time(cold(lambda c=c: c.fit(t, P, Q)), min_reps=3)
+        fw = best_time(lambda c=c: c.fit(t, P, Q))
+        rw = best_time(lambda c=c: c.rollout(dt=dt))
+        _, P2, Q2 = c.rollout(dt=dt)
+        rms, mx = rot_err_deg(Q2, Q)
+        row(f"imitate CartesianDMP refine={refine} (cold)", fc, rw, rmse(P2, P),
+            f" m, rot {rms:.2e} deg rms / {mx:.2e} max")
+        ours[refine] = (fc, fw, rw, rmse(P2, P), rms)
+        if refine == 2:
+            print(f"  {'':<34s} fit {fw * 1e3:9.3f} ms warm")
+    mp = {}
+    try:
+        from movement_primitives.dmp import CartesianDMP as MPC
+        m = MPC(execution_time=t[-1], dt=dt, n_weights_per_dim=50, int_dt=dt)
+        PQ = np.hstack([P, Q[:, [3, 0, 1, 2]]])  # movement_primitives: (w, x, y, z)
+        fit = best_time(lambda: m.imitate(t, PQ), min_reps=2)
+        for step in ("euler-cython", "rk4-cython"):
+            roll = best_time(lambda step=step: m.open_loop(step_function=step), min_reps=2)
+            Y = m.open_loop(step_function=step)[1]
+            rms, mx = rot_err_deg(Y[:, [4, 5, 6, 3]], Q)
+            row(f"movement_primitives {step}", fit, roll, rmse(Y[:, :3], P),
+                f" m, rot {rms:.2e} deg rms / {mx:.2e} max")
+            mp[step] = (fit, roll, rmse(Y[:, :3], P), rms)
+    except ImportError as e:
+        print(f"  movement_primitives not available: {e}")
+    print("  pydmps: no orientation DMP")
+    if mp:
+        fastest = min(mp, key=lambda k: mp[k][1])
+        f_mp, r_mp, e_mp, o_mp = mp[fastest]
+        for refine in (2, 0):
+            fc, fw, rw, e, o = ours[refine]
+            print(f"  ratio vs movement_primitives ({fastest}), refine={refine}: fit "
+                  f"{f_mp / fc:.1f}x (target >= 50x); rollout {r_mp / rw:.1f}x (target >= 20x); "
+                  f"position error {e_mp / e:.0f}x, rotation error {o_mp / o:.0f}x lower "
+                  f"(target >= 10x)")
+    return ours, mp
+
+
+def case_batch(B=10_000):
+    print(f"(c) batch fit: {B} 7-DOF demos, 1000 samples, 50 basis")
+    t = np.linspace(0, 2.0, 1000)
+    s = t / 2.0
+    rng = np.random.default_rng(1)
+    Y = np.empty((B, 1000, 7))
+    mj, sn = minjerk(s)[None, :, None], (np.sin(np.pi * s) ** 2)[None, :, None]
+    for a in range(0, B, 1000):
+        b = min(B, a + 1000)
+        Y[a:b] = rng.uniform(-1, 1, (b - a, 1, 7)) * mj + rng.uniform(-0.3, 0.3, (b - a, 1, 7)) * sn
+    d = DMP(7, 50)
+    _dmp_module._DESIGN_CACHE.clear()
+    t0 = time.perf_counter()
+    res = d.fit_batch(t, Y)
+    el = time.perf_counter() - t0
+    i = 1234
+    one = DMP(7, 50).fit(t, Y[i])
+    agree = np.abs(res["weights"][i] - one.weights).max()
+    print(f"  imitate fit_batch: {el:.2f} s for {B} demos ({el / B * 1e6:.0f} us/demo; target "
+          f"< 10 s); max |w_batch - w_single| = {agree:.1e}")
+    return el
+
+
+def case_real():
+    data = Path(os.environ.get("IMITATE_DATA_DIR", Path(__file__).resolve().parents[2] / "shared"
+                               / "data")) / "ue_adl"
+    if not data.is_dir():
+        print("(d) real data: ue_adl not found, skipped")
+        return
+    try:
+        from stages.ingest import ingest_file
+    except ImportError as e:
+        print(f"(d) real data: stages.ingest not importable ({e}), skipped")
+        return
+    print("(d) real data: ue_adl drinking, reach segments (first segment), 50 basis, 20 trials")
+    try:
+        from movement_primitives.dmp import CartesianDMP as MPC
+    except ImportError:
+        MPC = None
+    stats = {"imitate": [], "movement_primitives": []}
+    for subj in (1, 2):
+        for arm in "RL":
+            for k in range(1, 6):
+                name = f"ADL00{subj}D{arm}{k}"
+                demo = ingest_file(str(data / f"{name}.csv"), body=f"{arm}HAN")
+                r = demo.segment(demo.segments[0].label)
+                t = r.t - r.t[0]
+                dt = float(t[1] - t[0])
+                c = CartesianDMP(50).fit(t, r.position, r.orientation)
+                _, P, Q = c.rollout(dt=dt)
+                stats["imitate"].append(_errors(P, Q, r.position, r.orientation))
+                if MPC is not None:
+                    m = MPC(execution_time=t[-1], dt=dt, n_weights_per_dim=50)
+                    m.imitate(t, np.hstack([r.position, r.orientation[:, [3, 0, 1, 2]]]))
+                    Y = m.open_loop(step_function="rk4-cython")[1]
+                    stats["movement_primitives"].append(
+                        _errors(Y[:, :3], Y[:, [4, 5, 6, 3]], r.position, r.orientation))
+    for lib, s in stats.items():
+        if not s:
+            continue
+        a = np.array(s)
+        print(f"  {lib:<20s} position RMSE mean {a[:, 0].mean():.4f} / max {a[:, 0].max():.4f} mm,"
+              f" goal max {a[:, 1].max():.4f} mm; rotation RMS mean {a[:, 2].mean():.4f} / max "
+              f"{a[:, 2].max():.4f} deg, goal max {a[:, 3].max():.4f} deg")
+
+
+def _errors(P, Q, P0, Q0):
+    m = min(len(P), len(P0))
+    e = np.linalg.norm(P[:m] - P0[:m], axis=1) * 1e3
+    a = np.degrees(angle_between(Q[:m], Q0[:m]))
+    ge = np.linalg.norm(P[m - 1] - P0[-1]) * 1e3
+    ga = float(np.degrees(angle_between(Q[m - 1], Q0[-1])))
+    return [np.sqrt(np.mean(e**2)), ge, np.sqrt(np.mean(a**2)), ga]
+
+
+def profile_pose_rollout():
+    t, P, Q = pose_demo()
+    c = CartesianDMP(50).fit(t, P, Q)
+    pr = cProfile.Profile()
+    pr.enable()
+    for _ in range(5):
+        c.rollout(dt=t[1] - t[0])
+    pr.disable()
+    out = io.StringIO()
+    pstats.Stats(pr, stream=out).sort_stats("tottime").print_stats(6)
+    lines = [ln for ln in out.getvalue().splitlines() if ln.strip()][3:12]
+    print("  profile of 5 pose rollouts (tottime):")
+    for ln in lines:
+        print("   ", ln[:150])
+
+
+def main():
+    import numpy
+    import scipy
+    print(f"numpy {numpy.__version__}, scipy {scipy.__version__}, {os.cpu_count()} CPUs")
+    case_joints()
+    case_pose()
+    profile_pose_rollout()
+    case_batch()
+    case_real()
+
+
+if __name__ == "__main__":
+    main()
