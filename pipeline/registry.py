@@ -1,0 +1,94 @@
+"""The registry of public recordings (``data/registry.toml``) and ``make data``.
+
+Each folder of ``$IMITATE_DATA_DIR`` has a download address template (``{name}`` the file name,
+``{subject}`` its first six characters, for the UE ADL layout), per-file addresses where a file
+lives elsewhere, and the sha256 of every file. ``python -m pipeline.registry fetch`` downloads
+the missing files with pooch, which checks each digest; ``check`` verifies what is there.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import sys
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+from pipeline.datadir import PROJECT_ROOT, data_dir
+
+REGISTRY = PROJECT_ROOT / "data" / "registry.toml"
+
+
+@dataclass(frozen=True)
+class Entry:
+    """One registered file."""
+
+    folder: str
+    name: str
+    url: str
+    sha256: str
+    license: str
+
+
+def entries(path: Path = REGISTRY) -> list[Entry]:
+    """Every file of the registry."""
+    cfg = tomllib.loads(path.read_text(encoding="utf-8"))
+    out = []
+    for folder, spec in cfg.items():
+        overrides = spec.get("urls", {})
+        for name, digest in spec["files"].items():
+            url = overrides.get(name) or spec["url"].format(name=name, subject=name[:6])
+            out.append(Entry(folder, name, url, digest, spec.get("license", "")))
+    return out
+
+
+def check(root: Path | None = None) -> list[tuple[Entry, str]]:
+    """``(entry, status)`` for every file: ``ok``, ``missing`` or ``digest mismatch``."""
+    root = root or data_dir()
+    result = []
+    for e in entries():
+        path = root / e.folder / e.name
+        if not path.is_file():
+            result.append((e, "missing"))
+            continue
+        ok = hashlib.sha256(path.read_bytes()).hexdigest() == e.sha256
+        result.append((e, "ok" if ok else "digest mismatch"))
+    return result
+
+
+def fetch(root: Path | None = None) -> int:
+    """Download the missing files into ``root``; returns how many were fetched."""
+    import pooch
+
+    root = root or data_dir()
+    n = 0
+    for e, status in check(root):
+        if status == "ok":
+            continue
+        pooch.retrieve(e.url, known_hash=f"sha256:{e.sha256}", fname=e.name,
+                       path=root / e.folder, progressbar=sys.stderr.isatty())
+        n += 1
+    return n
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m pipeline.registry fetch|check``."""
+    args = sys.argv[1:] if argv is None else argv
+    cmd = args[0] if args else "check"
+    root = data_dir()
+    if cmd == "fetch":
+        n = fetch(root)
+        print(f"fetched {n} file(s) into {root}; {len(entries())} registered")
+        return 0
+    if cmd == "check":
+        bad = [(e, s) for e, s in check(root) if s != "ok"]
+        for e, s in bad:
+            print(f"{e.folder}/{e.name}: {s}")
+        print(f"{len(entries()) - len(bad)}/{len(entries())} registered files present in {root}")
+        return 1 if bad else 0
+    print("usage: python -m pipeline.registry fetch|check", file=sys.stderr)
+    return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
