@@ -31,10 +31,12 @@ FINGER_JOINTS = ("finger_1", "finger_2", "finger_3")
 # Peak torques and velocity limits of the Jaco's actuators (the kinova entity's values).
 MAX_TORQUE = np.array([30.5, 30.5, 30.5, 6.8, 6.8, 6.8])
 MAX_VELOCITY = np.deg2rad([36.0, 36.0, 36.0, 48.0, 48.0, 48.0])
-# Home posture: the grip site 0.45 m in front of the base, 0.30 m above the table, pointing
-# forward (+x), fingers closing horizontally, elbow up (found once with _ik.solve; the horizontal
-# side grasp is reachable for x >= 0.55 m at bottle mid-height, see tests/simulate/test_ik.py).
-HOME_Q = (2.92209, 3.81917, 0.49938, 0.5348, 4.11349, 0.71852)
+# Home posture: the grip site at (0.35, -0.25, 0.30) m, pointing horizontally at the default
+# bottle (yaw 39.8 deg), fingers closing horizontally, elbow up: the hand comes from the right
+# like a human right hand, and the wrist stays away from the base (a horizontal side grasp
+# pointing radially, straight ahead of the base, is out of reach below x = 0.55 m at the
+# bottle's mid-height: the elbow would fold past joint 3's limit). Found with _ik.track.
+HOME_Q = (4.41576, 3.92849, 1.12503, 2.66541, 4.18324, 0.40346)
 
 
 @dataclass(frozen=True)
@@ -125,7 +127,7 @@ def _build_mjcf(p: SceneParams) -> mjcf.RootElement:
     # Table: top surface at z = 0, the robot base stands on it.
     wb.add("geom", name="table", type="box", size=[0.6, 0.7, 0.025], pos=[0.35, 0, -0.025],
            material="wood", contype=1, conaffinity=1, friction=[0.6, 0.005, 0.0001])
-    wb.add("camera", name="side", pos=[0.55, -1.25, 0.55], xyaxes=[1, 0.1, 0, -0.05, 0.4, 0.9])
+    wb.add("camera", name="side", pos=[0.35, -1.45, 0.75], xyaxes=[1, 0, 0, 0, 0.344, 0.939])
     wb.attach(arm.mjcf_model)
     bx, by = p.bottle_xy
     bottle = wb.add("body", name="bottle", pos=[bx, by, p.bottle_height / 2])

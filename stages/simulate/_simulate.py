@@ -22,7 +22,7 @@ import mujoco
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from stages.simulate import _feasibility, _metrics
+from stages.simulate import _feasibility, _metrics, _render
 from stages.simulate._control import Gains, JointController
 from stages.simulate._grasp import PHASES, build_schedule, closure, finger_contacts
 from stages.simulate._ik import ArmKinematics
@@ -225,8 +225,7 @@ def simulate(primitives: Mapping[str, Primitive] | Sequence[Primitive],
     for k in range(sched.n_steps):
         if frame_every and k % frame_every == 0:
             tr = time.perf_counter()
-            frames.append(scene.physics.render(cp.render_size[1], cp.render_size[0],
-                                               camera_id="side"))
+            frames.append(_render.render(scene, cp.render_size))
             frame_times.append(k * dt)
             t_render += time.perf_counter() - tr
         # state at step k; the torque computed for it is applied over [k dt, (k + 1) dt]

@@ -69,7 +69,7 @@ def test_velocity_mode_also_lifts():
 
 def test_bottle_out_of_reach_is_an_input_error():
     with pytest.raises(InputError, match="out of reach"):
-        simulate(PRIMS, SceneParams(bottle_xy=(0.35, 0.0)))
+        simulate(PRIMS, SceneParams(bottle_xy=(0.92, 0.0)))
 
 
 def test_missing_primitive_label():

@@ -32,7 +32,7 @@ def _within_limits(kin, q):
                                  (0.5, 0.0, 0.3)])
 def test_reaches_reachable_side_grasps(kin, xyz):
     p = np.array(xyz)
-    R = side_grasp_rotation(np.arctan2(xyz[1], xyz[0] - 0.45))
+    R = side_grasp_rotation(np.arctan2(xyz[1] + 0.25, xyz[0] - 0.35))  # from home
     r = solve(kin, p, R, np.array(SceneParams().home_q))
     assert r.converged
     assert _within_limits(kin, r.q)
@@ -41,14 +41,16 @@ def test_reaches_reachable_side_grasps(kin, xyz):
     assert np.linalg.norm(rotation_log(R @ R_fk.T)) <= 1e-3
 
 
-@pytest.mark.parametrize("xyz", [(1.2, 0.0, 0.1), (0.3, 0.0, 0.1)])
+@pytest.mark.parametrize("xyz", [(1.2, 0.0, 0.1), (0.15, 0.0, 0.3)])
 def test_refuses_unreachable_and_stays_within_limits(kin, xyz):
-    """Too far (beyond the arm's length) and too close (the elbow would fold past joint 3's
-    limit): not converged, and the clamped solution never leaves the joint limits."""
+    """Too far (beyond the arm's length) and too close to the base (the elbow would have to
+    fold past joint 3's limit): not converged, and the clamped solution stays within limits."""
     r = solve(kin, np.array(xyz), side_grasp_rotation(0.0), np.array(SceneParams().home_q))
     assert not r.converged
     assert r.position_error > 1e-2
     assert _within_limits(kin, r.q)
+    if xyz[0] < 0.2:  # the elbow ends at its limit (clamped, within the 1 mrad margin)
+        assert r.q[2] - kin.lower[2] < 2e-3
 
 
 def test_track_follows_a_path_exactly(kin):
@@ -77,7 +79,8 @@ def test_feasibility_accepts_default_bottle(kin):
     assert _within_limits(kin, f.q_grasp) and _within_limits(kin, f.q_lift)
 
 
-@pytest.mark.parametrize(("xy", "message"), [((0.35, 0.0), "out of reach"),
+@pytest.mark.parametrize(("xy", "message"), [((0.92, 0.0), "out of reach"),
+                                             ((0.90, 0.35), "out of reach"),
                                              ((1.5, 0.0), "not on the table"),
                                              ((0.05, 0.0), "inside the robot")])
 def test_feasibility_refuses_with_a_clear_line(kin, xy, message):

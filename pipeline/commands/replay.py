@@ -1,0 +1,140 @@
+"""``imitate replay``: re-run a simulate log from its provenance, or draw its logged states."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import click
+
+from pipeline.commands._common import echo_summary
+from stages.errors import InputError
+
+#: topics that are not states of the simulation (rendered pixels depend on the GL driver)
+NOT_STATES = ("/sim/camera/image",)
+
+
+def _find_input(sim: Path, name: str, given: str | None) -> Path:
+    if given is not None:
+        return Path(given)
+    for folder in (sim.parent, Path.cwd()):
+        if (folder / name).is_file():
+            return folder / name
+    raise InputError(os.fspath(sim), f"its input {name} is not next to it nor in the current "
+                     "folder (give it with --input)")
+
+
+def check(sim_path: str, input_path: str | None = None) -> str:
+    """Re-simulate from the provenance of ``sim_path``; compare every logged state bit for bit.
+
+    Returns the summary line; raises InputError when the log does not replay identically.
+    """
+    from pipeline.log import LogReader
+    from pipeline.provenance import sha256_file
+    from pipeline.steps import run_step
+
+    sim = Path(sim_path)
+    reader = LogReader(sim)
+    prov = reader.provenance
+    if prov is None or prov.stage != "simulate":
+        raise InputError(sim_path, "not a simulate log (no simulate provenance record)")
+    if len(prov.inputs) != 1:
+        raise InputError(sim_path, f"provenance names {len(prov.inputs)} inputs, expected 1")
+    rec = prov.inputs[0]
+    src = _find_input(sim, rec["name"], input_path)
+    if not src.is_file():
+        raise InputError(os.fspath(src), "no such file")
+    if sha256_file(src) != rec["sha256"]:
+        raise InputError(os.fspath(src), f"is not the input the log was made from "
+                         f"(sha256 differs from the provenance's {rec['sha256'][:12]}...)")
+    params = dict(prov.params)
+    with tempfile.TemporaryDirectory(prefix="imitate-replay-") as tmp:
+        again = Path(tmp) / sim.name
+        run_step("simulate", [src], again, params)
+        return _compare(sim_path, reader, LogReader(again))
+
+
+def _compare(name: str, a, b) -> str:
+    topics = sorted(t for t in a.topics if t not in NOT_STATES)
+    other = sorted(t for t in b.topics if t not in NOT_STATES)
+    if topics != other:
+        raise InputError(name, f"not reproduced: topics differ ({topics} vs {other})")
+    n = 0
+    for topic in topics:
+        ra = list(a.raw([topic]))
+        rb = list(b.raw([topic]))
+        if len(ra) != len(rb):
+            raise InputError(name, f"not reproduced: {topic} has {len(ra)} messages, the "
+                             f"re-run {len(rb)}")
+        for (_, _, ta, da), (_, _, tb, db) in zip(ra, rb, strict=True):
+            if ta != tb or bytes(da) != bytes(db):
+                raise InputError(name, f"not reproduced: {topic} differs at log time "
+                                 f"{ta / 1e9:.3f} s")
+            n += 1
+    return (f"replay: {Path(name).name}: bit-identical ({n} messages on {len(topics)} topics "
+            f"re-simulated and compared)")
+
+
+def render_log(sim_path: str, gif: str, fps: float = 10.0, size: tuple[int, int] = (320, 240),
+               ) -> str:
+    """Draw the logged states of ``sim_path`` (no simulation step) into an animated GIF."""
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    import numpy as np
+
+    from pipeline.log import LogReader
+    from pipeline.steps.simulate import stage_params
+    from stages.simulate import build_scene
+    from stages.simulate._render import gif_bytes, render_states
+
+    reader = LogReader(sim_path)
+    prov = reader.provenance
+    if prov is None or prov.stage != "simulate":
+        raise InputError(sim_path, "not a simulate log (no simulate provenance record)")
+    for topic in ("/sim/joint_states", "/sim/object/pose"):
+        if topic not in reader.topics:
+            raise InputError(sim_path, f"no {topic} topic")
+    from pipeline.steps import normalize_params
+
+    sp, _ = stage_params(normalize_params("simulate", prov.params))
+    scene = build_scene(sp)
+    js = reader.joint_states("/sim/joint_states")
+    obj = reader.poses("/sim/object/pose")
+    t = (js.t_ns - js.t_ns[0]) / 1e9
+    keep = np.flatnonzero(np.diff(np.floor(t * fps + 1e-9), prepend=-1) > 0)
+    names = [n.split("/")[-1] for n in scene.joint_names]
+    col = {n: i for i, n in enumerate(js.names)}
+    missing = [n for n in names if n not in col]
+    if missing:
+        raise InputError(sim_path, f"/sim/joint_states lacks joint(s) {', '.join(missing)}")
+    qpos = np.repeat(scene.data.qpos[None].copy(), len(keep), 0)
+    for i, n in enumerate(names):
+        adr = (list(scene.arm_qpos) + list(scene.finger_qpos))[i]
+        qpos[:, adr] = js.position[keep, col[n]]
+    a = scene.bottle_qpos
+    qpos[:, a:a + 3] = obj.position[keep]
+    qpos[:, a + 3:a + 7] = obj.orientation[keep][:, [3, 0, 1, 2]]
+    frames = render_states(scene, qpos, size)
+    Path(gif).write_bytes(gif_bytes(frames, fps))
+    return f"replay: {Path(sim_path).name}: {len(frames)} logged states drawn -> {gif}"
+
+
+@click.command("replay")
+@click.argument("sim", metavar="SIM.mcap")
+@click.option("--check", "do_check", is_flag=True,
+              help="Re-run the simulation from the log's provenance and check every logged "
+                   "state is bit-identical (exit 2 with the first difference otherwise).")
+@click.option("--input", "input_path", default=None, metavar="DMP.mcap",
+              help="The log's input, when it is not next to SIM.mcap or in the current folder.")
+@click.option("--render", "gif", default=None, metavar="OUT.gif",
+              help="Draw the logged states (no re-simulation) into an animated GIF.")
+@click.option("--fps", type=float, default=10.0, show_default=True, help="Frames per second.")
+def command(sim: str, do_check: bool, input_path: str | None, gif: str | None,
+            fps: float) -> None:
+    """Replay a simulate log: check it reproduces bit for bit, and/or render it."""
+    if not do_check and gif is None:
+        raise InputError(None, "replay needs --check and/or --render OUT.gif")
+    if do_check:
+        echo_summary(check(sim, input_path))
+    if gif is not None:
+        echo_summary(render_log(sim, gif, fps))

@@ -1,0 +1,194 @@
+"""The simulate step: a fit (or generalize) log in, a simulated grasp-and-lift log out.
+
+Reads the primitives (``/dmp/model``) with :mod:`pipeline.codecs.dmp`, calls
+:func:`stages.simulate.simulate` and writes, at 100 Hz from log time 0 (DESIGN.md):
+
+- ``/sim/joint_states`` (sensor_msgs/msg/JointState: 6 arm + 3 finger joints; effort = the
+  torques applied to the plant, N m),
+- ``/sim/ee_pose``, ``/sim/ee_target``, ``/sim/object/pose`` (geometry_msgs/msg/PoseStamped,
+  frame ``robot_base``),
+- ``/sim/gripper`` (imitate_msgs/msg/ScalarStamped: mean finger closure, 0 open .. 1 closed),
+- ``/sim/joint_trajectory`` (trajectory_msgs/msg/JointTrajectory: the executed arm reference,
+  one message at t = 0, what a Jaco's ROS 2 joint-trajectory controller would take),
+- ``/tf`` (robot_base -> grip_site, robot_base -> bottle),
+- ``/sim/metrics`` (diagnostic_msgs/msg/DiagnosticArray: one status, the metrics as KeyValue),
+- ``/sim/camera/image`` (sensor_msgs/msg/CompressedImage, JPEG) when ``render`` is set.
+
+Metrics and the planning decisions (taus, grasp pose) also go into the provenance ``info``.
+Wall-clock numbers (real-time factor) are only in the summary line, never in the file.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pipeline.log import LogReader, LogWriter
+from pipeline.messages import header, msgclass
+from pipeline.provenance import Provenance
+from stages.errors import InputError
+
+STAGE = "simulate"
+DEFAULTS: dict[str, Any] = {
+    "bottle": [0.65, 0.0],
+    "bottle_radius": 0.0325,
+    "bottle_height": 0.20,
+    "bottle_mass": 0.35,
+    "friction": 1.0,
+    "control": "torque",
+    "kp": 900.0,
+    "kd": 60.0,
+    "kv": 10.0,
+    "reach_segment": "reach",
+    "transport_segment": "transport",
+    "lift_height": 0.2,
+    "grasp_height": 0.5,
+    "grasp_depth": 0.01,
+    "tau": 1.0,
+    "speed_margin": 0.8,
+    "close_time": 1.0,
+    "hold_time": 1.0,
+    "render": False,
+    "render_fps": 10.0,
+}
+FRAME = "robot_base"
+ARM_TRAJECTORY_RATE = 100.0
+
+
+def check_params(params: dict[str, Any]) -> dict[str, Any]:
+    """Reject bad option values (InputError naming the option) before anything is read."""
+    b = params["bottle"]
+    if not (isinstance(b, (list, tuple)) and len(b) == 2):
+        raise InputError(None, f"--bottle needs X,Y (two numbers), not {b!r}")
+    params["bottle"] = [float(b[0]), float(b[1])]
+    if params["control"] not in ("torque", "velocity"):
+        raise InputError(None, f"--control must be torque or velocity, not {params['control']!r}")
+    for key in ("bottle_radius", "bottle_height", "bottle_mass", "tau", "speed_margin",
+                "render_fps", "kp"):
+        if not float(params[key]) > 0:
+            raise InputError(None, f"--{key.replace('_', '-')} must be positive")
+    for key in ("friction", "kd", "kv", "close_time", "hold_time", "lift_height", "grasp_depth"):
+        if float(params[key]) < 0:
+            raise InputError(None, f"--{key.replace('_', '-')} must not be negative")
+    if not 0 < float(params["speed_margin"]) <= 1:
+        raise InputError(None, "--speed-margin must be in (0, 1]")
+    if not 0 < float(params["grasp_height"]) < 1:
+        raise InputError(None, "--grasp-height is a fraction of the bottle height, in (0, 1)")
+    return params
+
+
+def stage_params(params: dict[str, Any]) -> tuple[Any, Any]:
+    """``(SceneParams, ControlParams)`` of the step's parameters."""
+    from stages.simulate import ControlParams, SceneParams
+
+    sp = SceneParams(
+        bottle_xy=(float(params["bottle"][0]), float(params["bottle"][1])),
+        bottle_radius=float(params["bottle_radius"]), bottle_height=float(params["bottle_height"]),
+        bottle_mass=float(params["bottle_mass"]),
+        friction=(float(params["friction"]), 0.01, 0.0001), control=params["control"])
+    cp = ControlParams(
+        mode=params["control"], kp=float(params["kp"]), kd=float(params["kd"]),
+        kv=float(params["kv"]), reach_label=params["reach_segment"],
+        transport_label=params["transport_segment"], lift_height=float(params["lift_height"]),
+        grasp_height=float(params["grasp_height"]), grasp_depth=float(params["grasp_depth"]),
+        tau=float(params["tau"]), speed_margin=float(params["speed_margin"]),
+        close_time=float(params["close_time"]), hold_time=float(params["hold_time"]),
+        render=bool(params["render"]), render_fps=float(params["render_fps"]))
+    return sp, cp
+
+
+def read_primitives(path: Path) -> dict[str, Any]:
+    """The primitives of a fit/generalize log, by segment label (``pipeline.codecs.dmp``)."""
+    from pipeline.codecs import dmp as dmp_codec
+
+    reader = LogReader(path)
+    if "/dmp/model" not in reader.topics:
+        raise InputError(str(path), "no /dmp/model topic (is this a fit or generalize log?)")
+    return dmp_codec.read_primitives(reader)
+
+
+def _ns(t: np.ndarray) -> np.ndarray:
+    return np.round(np.asarray(t) * 1e9).astype(np.int64)
+
+
+def write_log(log: LogWriter, r: Any) -> None:
+    """Write a :class:`stages.simulate.SimResult` to the simulate topics."""
+    t = _ns(r.t)
+    log.write_joint_states("/sim/joint_states", t, r.joint_names, r.q, r.qd, r.effort,
+                           frame_id=FRAME)
+    log.write_poses("/sim/ee_pose", t, r.ee_position, r.ee_orientation, FRAME)
+    log.write_poses("/sim/ee_target", t, r.target_position, r.target_orientation, FRAME)
+    log.write_poses("/sim/object/pose", t, r.bottle_position, r.bottle_orientation, FRAME)
+    log.write_scalars("/sim/gripper", t, r.gripper, FRAME)
+    log.write_tf(t, [(FRAME, "grip_site", r.ee_position, r.ee_orientation),
+                     (FRAME, "bottle", r.bottle_position, r.bottle_orientation)])
+    log.write("/sim/joint_trajectory", "trajectory_msgs/msg/JointTrajectory",
+              _trajectory(r), 0)
+    log.write("/sim/metrics", "diagnostic_msgs/msg/DiagnosticArray", _diagnostics(r),
+              int(t[-1]))
+    if r.frames:
+        from stages.simulate._render import jpeg_bytes
+
+        Img = msgclass("sensor_msgs/msg/CompressedImage")
+        for ti, frame in zip(_ns(np.asarray(r.frame_times)), r.frames, strict=True):
+            data = np.frombuffer(jpeg_bytes(frame), dtype=np.uint8)
+            log.write("/sim/camera/image", "sensor_msgs/msg/CompressedImage",
+                      Img(header=header(int(ti), "side_camera"), format="jpeg", data=data),
+                      int(ti))
+
+
+def _trajectory(r: Any) -> Any:
+    Traj = msgclass("trajectory_msgs/msg/JointTrajectory")
+    Point = msgclass("trajectory_msgs/msg/JointTrajectoryPoint")
+    Dur = msgclass("builtin_interfaces/msg/Duration")
+    empty = np.zeros(0)
+    points = []
+    for ti, q, qd in zip(_ns(r.t), r.q_ref, r.qd_ref, strict=True):
+        sec, nsec = divmod(int(ti), 1_000_000_000)
+        points.append(Point(positions=np.asarray(q, float), velocities=np.asarray(qd, float),
+                            accelerations=empty, effort=empty,
+                            time_from_start=Dur(sec=sec, nanosec=nsec)))
+    return Traj(header=header(0, FRAME), joint_names=list(r.joint_names[:6]), points=points)
+
+
+def _diagnostics(r: Any) -> Any:
+    Arr = msgclass("diagnostic_msgs/msg/DiagnosticArray")
+    Status = msgclass("diagnostic_msgs/msg/DiagnosticStatus")
+    KV = msgclass("diagnostic_msgs/msg/KeyValue")
+    m = r.metrics
+    ok = m["success"] == 1.0
+    values = [KV(key=k, value=repr(float(v))) for k, v in sorted(m.items())]
+    values += [KV(key=k, value=repr(v)) for k, v in sorted(r.info.items())]
+    msg = (f"{'lifted and held' if ok else 'FAILED'}: lifted {m['lifted_height_m']:.3f} m, "
+           f"held {m['held_duration_s']:.2f} s, tracking RMS {m['tracking_rms_mm']:.2f} mm")
+    status = Status(level=0 if ok else 1, name="simulate/grasp_and_lift", message=msg,
+                    hardware_id="jaco", values=values)
+    return Arr(header=header(_ns(r.t)[-1], FRAME), status=[status])
+
+
+def run(inputs: list[Path], output: Path, params: dict[str, Any], provenance: Provenance) -> str:
+    """Simulate the primitives of the one input log into ``output``; returns the summary line."""
+    from stages.simulate import simulate
+    from stages.simulate._render import ensure_gl
+
+    if len(inputs) != 1:
+        raise InputError(None, f"simulate takes one DMP log, not {len(inputs)}")
+    if params["render"]:
+        ensure_gl()
+    primitives = read_primitives(inputs[0])
+    sp, cp = stage_params(params)
+    try:
+        r = simulate(primitives, sp, cp)
+    except InputError as exc:
+        raise InputError(exc.path or str(inputs[0]), exc.message) from None
+    with LogWriter(output, provenance) as log:
+        write_log(log, r)
+        log.add_info(simulate={"metrics": r.metrics, **r.info})
+    m = r.metrics
+    verdict = "lifted and held" if m["success"] == 1.0 else "FAILED to lift and hold"
+    return (f"simulate: {Path(inputs[0]).name}: {verdict} (lifted {m['lifted_height_m']:.3f} m, "
+            f"held {m['held_duration_s']:.2f} s, tracking RMS {m['tracking_rms_mm']:.2f} mm, "
+            f"{m['tracking_rms_deg']:.2f} deg), {r.info['sim_time_s']:.2f} s simulated at "
+            f"{r.timing['real_time_factor']:.0f}x real time -> {output}")
