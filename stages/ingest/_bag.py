@@ -5,8 +5,8 @@ The hand pose comes from one of
 - a topic of ``geometry_msgs/PoseStamped``, ``geometry_msgs/TransformStamped``,
   ``geometry_msgs/PoseWithCovarianceStamped`` or ``nav_msgs/Odometry`` (``body`` = topic name),
 - a frame in ``tf2_msgs/TFMessage`` topics (``/tf``, ``/tf_static``): ``body`` = the transform's
-  ``child_frame_id``; the pose is the transform from its parent frame as recorded (chains of
-  frames are not composed).
+  ``child_frame_id``; the pose is the transform from its parent frame as recorded, or, with
+  ``frame``, the composed chain from any ancestor frame (:mod:`stages.ingest._tf`).
 
 Sample times are the message header stamps (the log time where a stamp is zero), sorted; ``t``
 counts from the first stamp and ``start_time_ns`` is that stamp. ROS lengths are metres (REP 103).
@@ -27,6 +27,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from stages.errors import InputError
+from stages.ingest import _tf
 from stages.ingest._raw import PoseRecording
 
 if TYPE_CHECKING:
@@ -84,7 +85,9 @@ def _pose_of(msg: Any, kind: str) -> tuple[int, str, list[float]]:
     return _stamp_ns(header.stamp), header.frame_id, [p.x, p.y, p.z, q.x, q.y, q.z, q.w]
 
 
-def _collect(reader: AnyReader, body: str | None, shown: str) -> tuple[list, dict]:
+def _collect(
+    reader: AnyReader, body: str | None, frame: str | None, shown: str
+) -> tuple[list, dict]:
     """Samples (stamp_ns, log_ns, values) for ``body`` and facts about where they came from."""
     topics = {c.topic: c.msgtype for c in reader.connections}
     pose_topics = sorted(t for t, m in topics.items() if m in _POSE_TYPES)
@@ -97,6 +100,8 @@ def _collect(reader: AnyReader, body: str | None, shown: str) -> tuple[list, dic
     samples: list[tuple[int, int, list[float]]] = []
     facts: dict = {"body": body}
     if body in topics:
+        if frame is not None:
+            raise InputError(shown, f"--frame applies to tf frames, not to the topic {body!r}")
         kind = _POSE_TYPES.get(topics[body])
         if kind is None:
             raise InputError(
@@ -112,21 +117,39 @@ def _collect(reader: AnyReader, body: str | None, shown: str) -> tuple[list, dic
         facts.update(source="topic", msgtype=topics[body], frame_id=sorted(frames))
         return samples, facts
     child = body.lstrip("/")
+    edges = _tf_edges(reader, tf_topics, shown)
+    if child not in edges:
+        raise InputError(shown, f"no topic or tf frame {body!r}; {_available(reader, topics)}")
+    if frame is None or frame.lstrip("/") == edges[child].parent:
+        edge = edges[child]
+        samples = [(s, s, v) for s, v in zip(edge.stamps, edge.values, strict=True)]
+        facts.update(source="tf", msgtype=_TF_TYPE, frame_id=[edge.parent])
+        return samples, facts
+    stamps, values, chain, warnings = _tf.compose(edges, child, frame.lstrip("/"), shown)
+    facts.update(source="tf", msgtype=_TF_TYPE, frame_id=[frame.lstrip("/")], tf_chain=chain)
+    facts["warnings"] = warnings
+    return [(int(s), int(s), list(v)) for s, v in zip(stamps, values, strict=True)], facts
+
+
+def _tf_edges(reader: AnyReader, tf_topics: list[str], shown: str) -> dict[str, _tf.TfEdge]:
+    """Every tf edge by child frame (leading '/' dropped); a child with two parents is an error."""
+    edges: dict[str, _tf.TfEdge] = {}
     conns = [c for c in reader.connections if c.topic in tf_topics]
-    parents = set()
     # (an empty connection list would make AnyReader yield every message)
     for con, log_ns, raw in reader.messages(connections=conns) if conns else ():
+        static = con.topic.endswith("tf_static")
         for tf in reader.deserialize(raw, con.msgtype).transforms:
-            if tf.child_frame_id.lstrip("/") == child:
-                stamp, frame, values = _pose_of(tf, "transform")
-                parents.add(frame)
-                samples.append((stamp, log_ns, values))
-    if not samples:
-        raise InputError(shown, f"no topic or tf frame {body!r}; {_available(reader, topics)}")
-    if len(parents) > 1:
-        raise InputError(shown, f"tf frame {child!r} has several parents: {sorted(parents)}")
-    facts.update(source="tf", msgtype=_TF_TYPE, frame_id=sorted(parents))
-    return samples, facts
+            stamp, parent, values = _pose_of(tf, "transform")
+            child, parent = tf.child_frame_id.lstrip("/"), parent.lstrip("/")
+            edge = edges.setdefault(child, _tf.TfEdge(parent, static=static))
+            if edge.parent != parent:
+                raise InputError(
+                    shown, f"tf frame {child!r} has several parents: {edge.parent!r}, {parent!r}"
+                )
+            edge.static = edge.static and static
+            edge.stamps.append(stamp if stamp > 0 else log_ns)
+            edge.values.append(values)
+    return edges
 
 
 def _available(reader: AnyReader, topics: dict[str, str]) -> str:
@@ -146,7 +169,9 @@ def _available(reader: AnyReader, topics: dict[str, str]) -> str:
     return out
 
 
-def read_bag(path: str | os.PathLike[str], body: str | None = None) -> PoseRecording:
+def read_bag(
+    path: str | os.PathLike[str], body: str | None = None, frame: str | None = None
+) -> PoseRecording:
     """Read a pose trajectory from a ROS 1 / ROS 2 bag or an MCAP file.
 
     Parameters
@@ -157,6 +182,9 @@ def read_bag(path: str | os.PathLike[str], body: str | None = None) -> PoseRecor
     body : str, optional
         A pose topic (``/hand/pose``) or a tf child frame (``hand``). None: the only pose topic
         (an error listing the topics and frames when there are several or none).
+    frame : str, optional
+        For a tf ``body``: the frame to express it in, any ancestor in the tf tree (the chain is
+        composed, see :mod:`stages.ingest._tf`). None: the frame's own parent.
 
     Returns
     -------
@@ -194,7 +222,7 @@ def read_bag(path: str | os.PathLike[str], body: str | None = None) -> PoseRecor
         store = Stores.ROS1_NOETIC if suffix == ".bag" else Stores.ROS2_HUMBLE
         try:
             with AnyReader([target], default_typestore=get_typestore(store)) as reader:
-                samples, facts = _collect(reader, body, shown)
+                samples, facts = _collect(reader, body, frame, shown)
         except InputError:
             raise
         except Exception as err:  # a damaged file can fail anywhere inside rosbags
@@ -207,7 +235,7 @@ def read_bag(path: str | os.PathLike[str], body: str | None = None) -> PoseRecor
     values = np.array([v for _, _, v in samples], dtype=float)
     order = np.argsort(stamps, kind="stable")
     stamps, values = stamps[order], values[order]
-    warnings: list[str] = []
+    warnings: list[str] = list(facts.pop("warnings", []))
     if (order != np.arange(order.size)).any():
         warnings.append("messages were not in stamp order: sorted by header stamp")
     dup = np.diff(stamps) == 0

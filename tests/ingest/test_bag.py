@@ -247,3 +247,67 @@ def test_single_pose_topic_is_the_default(tmp_path):
     assert rec.info["body"] == "/demo/pose" and rec.info["format"] == "mcap"
     np.testing.assert_array_equal(rec.position, P)
     assert read_bag(path).info["format"] == "bag"  # a ROS 2 bag directory
+
+
+def _rot_z(angle: np.ndarray) -> np.ndarray:
+    return Rotation.from_rotvec(np.outer(angle, [0, 0, 1])).as_quat()
+
+
+def test_tf_chain_composed(tmp_path):
+    """world -> base (50 Hz, moving) -> hand (100 Hz) -> tool (static): tool in world.
+
+    The base moves linearly and turns at a constant rate about z, so tf2-style interpolation
+    (linear translation, slerp) between its 50 Hz stamps is exact at the 100 Hz hand stamps; the
+    expected pose is a per-sample product of 4x4 matrices.
+    """
+    n = 41
+    rng = np.random.default_rng(5)
+    t_hand = T0_NS + np.arange(n) * DT_NS
+    t_base = T0_NS + np.arange(0, n + 1, 2) * DT_NS  # every other hand stamp, spanning them
+    base_p = lambda t: np.outer((t - T0_NS) / 1e9, [0.5, -0.2, 0.1]) + np.array([1.0, 2, 0])  # noqa: E731
+    base_q = lambda t: _rot_z((t - T0_NS) / 1e9 * 1.3)  # noqa: E731
+    hand_p = rng.normal(size=(n, 3))
+    hand_q = Rotation.random(n, random_state=6).as_quat()
+    tool_p = np.array([0.0, 0.1, 0.05])
+    tool_q = Rotation.from_euler("x", 30, degrees=True).as_quat()
+    path = tmp_path / "chain.bag"
+    TF = "tf2_msgs/msg/TFMessage"
+    with Writer1(path) as w:
+        ctf = w.add_connection("/tf", TF, typestore=TS1)
+        cst = w.add_connection("/tf_static", TF, typestore=TS1)
+        static = TS1.types[TF](transforms=[_transform(TS1, T0_NS, "hand", "tool", tool_p, tool_q)])
+        w.write(cst, T0_NS, TS1.serialize_ros1(static, TF))
+        for k in range(n + 1):
+            items = []
+            if k % 2 == 0:
+                tb = t_base[k // 2]
+                items.append(_transform(TS1, tb, "/world", "base", base_p(tb)[0], base_q(tb)[0]))
+            if k < n:
+                items.append(_transform(TS1, t_hand[k], "base", "hand", hand_p[k], hand_q[k]))
+            msg = TS1.types[TF](transforms=items)
+            w.write(ctf, T0_NS + k * DT_NS, TS1.serialize_ros1(msg, TF))
+
+    def matrix(p, q):
+        m = np.eye(4)
+        m[:3, :3] = Rotation.from_quat(q).as_matrix()
+        m[:3, 3] = p
+        return m
+
+    rec = read_bag(path, body="tool", frame="world")
+    assert rec.info["tf_chain"] == ["tool", "hand", "base"]
+    assert rec.t.size == n  # the hand's stamps (the first moving edge above the tool)
+    for k in range(n):
+        T = (
+            matrix(base_p(t_hand[k : k + 1])[0], base_q(t_hand[k : k + 1])[0])
+            @ matrix(hand_p[k], hand_q[k])
+            @ matrix(tool_p, tool_q)
+        )
+        np.testing.assert_allclose(rec.position[k], T[:3, 3], atol=1e-9)
+        R = Rotation.from_quat(rec.orientation[k]).as_matrix()
+        np.testing.assert_allclose(R, T[:3, :3], atol=1e-9)
+    direct = read_bag(path, body="tool")  # its own parent: the static transform
+    np.testing.assert_allclose(direct.position[0], tool_p)
+    with pytest.raises(InputError, match="not above"):
+        read_bag(path, body="base", frame="hand")
+    with pytest.raises(InputError, match="tf frames"):
+        read_bag(path, body="/tf", frame="world")
