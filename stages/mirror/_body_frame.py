@@ -16,9 +16,10 @@ the sternum marker sits in front of and only a little below the shoulder cluster
 for the whole demonstration (means over time) is used, not a per-sample torso frame, because a
 robot's base does not move with the demonstrator's trunk.
 
-Midline markers are used only as a check: a front marker (STRN, XIPH, CLAV, STER) should lie in
-front of the origin (x > 0) and a back marker (C7, T1, T8, T10, Back top) behind it; the result of
-the check goes into the info.
+Midline markers are used only as a check: a front marker (STRN, XIPH, CLAV, STER) should not lie
+more than 3 cm behind the origin and a back marker (C7, T1, T8, T10, Back top) not more than 3 cm
+in front of it (a back marker can be level with a pair of back markers); the distances and any
+flag go into the info.
 """
 
 from __future__ import annotations
@@ -37,6 +38,8 @@ UP_CHOICES = ("x", "y", "z", "-x", "-y", "-z")
 #: midline markers high and low on the trunk, for the trunk's long axis
 _UPPER = ("HEAD", "NECK", "C7", "T1", "CLAV", "STRN", "STER", "STERNUM", "BACKTOP")
 _LOWER = ("HIPS", "PELVIS", "SACR", "LOWERBACK", "T10", "XIPH")
+#: a front/back midline marker on the wrong side by more than this (m) is flagged
+CHECK_MARGIN = 0.03
 #: the trunk axis is snapped to the nearest capture axis when within this angle (deg)
 SNAP_DEG = 45.0
 _FRONT = frozenset({"STRN", "STER", "STERNUM", "XIPH", "CLAV"})
@@ -171,10 +174,14 @@ def estimate_body_frame(
     for m in midline:
         stem = stem_of(m, names)
         ahead = float((_mean_position(markers[m]) - origin) @ x)
-        if stem in _FRONT:
-            checks[m] = "in front" if ahead > 0 else "BEHIND (expected in front)"
-        elif stem in _BACK:
-            checks[m] = "behind" if ahead < 0 else "IN FRONT (expected behind)"
+        where = "in front" if ahead > 0 else "behind"
+        mm = f"{abs(ahead) * 1e3:.0f} mm {where}"
+        if stem in _FRONT and ahead < -CHECK_MARGIN:
+            checks[m] = f"{mm.upper()} (expected in front: left/right labels or --up wrong?)"
+        elif stem in _BACK and ahead > CHECK_MARGIN:
+            checks[m] = f"{mm.upper()} (expected behind: left/right labels or --up wrong?)"
+        else:
+            checks[m] = mm
     info = {
         "frame": "body",
         "pairs": [list(p) for p in pairs],

@@ -25,7 +25,9 @@ def test_recovers_a_known_placement(synth, yaw_deg: float) -> None:
     # the synthetic torso's shoulder-pair midpoints average to this body point
     mid = np.mean([(body[f"LSHO{k}"][0] + body[f"RSHO{k}"][0]) / 2 for k in range(1, 5)], axis=0)
     np.testing.assert_allclose(frame.origin, rot @ mid + offset, atol=1e-12)
-    assert info["midline_checks"] == {"STRN": "in front"}
+    ahead = body["STRN"][0, 0] - mid[0]  # the body frame's x of the sternum marker
+    shown = info["midline_checks"]["STRN"]
+    assert shown.endswith(" mm in front") and abs(float(shown.split()[0]) - ahead * 1e3) <= 0.5
 
 
 def test_demonstration_in_the_body_frame(synth) -> None:
@@ -95,7 +97,9 @@ def test_swapped_labels_show_in_the_check(synth) -> None:
     swapped = {(k.replace("L", "#").replace("R", "L").replace("#", "R") if "SHO" in k else k): v
                for k, v in markers.items()}  # fmt: skip
     _, info = estimate_body_frame(swapped, up_vector("z"))
-    assert info["midline_checks"]["STRN"].startswith("BEHIND")
+    assert info["midline_checks"]["STRN"].endswith(
+        "MM BEHIND (expected in front: left/right labels or --up wrong?)"
+    )
 
 
 @pytest.mark.parametrize("bad", ["w", "up", "xy", ""])

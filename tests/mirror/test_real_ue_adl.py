@@ -42,7 +42,7 @@ def test_arms_and_body_frame(drinking, subject: str) -> None:
             assert m["reflected"] == (side == "L")
             assert out.arm == "right" and out.frame_id == "body"
             assert m["body_frame"]["pairs"] == [[f"LSHO{k}", f"RSHO{k}"] for k in range(1, 5)]
-            assert m["body_frame"]["midline_checks"] == {"STRN": "in front"}
+            assert m["body_frame"]["midline_checks"]["STRN"].endswith("mm in front")
             # the sternum marker sits on the midline: within 2 cm of the sagittal plane
             assert abs(np.mean(out.markers["STRN"][:, 1])) < 0.02
             # the right hand works on the right side, in front of the shoulders
