@@ -27,7 +27,8 @@ def test_recovers_a_known_placement(synth, yaw_deg: float) -> None:
     np.testing.assert_allclose(frame.origin, rot @ mid + offset, atol=1e-12)
     ahead = body["STRN"][0, 0] - mid[0]  # the body frame's x of the sternum marker
     shown = info["midline_checks"]["STRN"]
-    assert shown.endswith(" mm in front") and abs(float(shown.split()[0]) - ahead * 1e3) <= 0.5 + 1e-9
+    assert shown.endswith(" mm in front")
+    assert abs(float(shown.split()[0]) - ahead * 1e3) <= 0.5 + 1e-9  # rounded to whole mm
 
 
 def test_demonstration_in_the_body_frame(synth) -> None:
