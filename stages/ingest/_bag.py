@@ -169,6 +169,16 @@ def _available(reader: AnyReader, topics: dict[str, str]) -> str:
     return out
 
 
+def _raised_in_library(err: BaseException) -> bool:
+    """True unless the innermost frame of ``err``'s traceback is in this package (a bug)."""
+    tb = err.__traceback__
+    while tb is not None and tb.tb_next is not None:
+        tb = tb.tb_next
+    if tb is None:
+        return True
+    return not tb.tb_frame.f_code.co_filename.startswith(os.path.dirname(__file__))
+
+
 def read_bag(
     path: str | os.PathLike[str], body: str | None = None, frame: str | None = None
 ) -> PoseRecording:
@@ -226,6 +236,8 @@ def read_bag(
         except InputError:
             raise
         except Exception as err:  # a damaged file can fail anywhere inside rosbags
+            if not _raised_in_library(err):
+                raise  # a bug here, not a bad file
             detail = " ".join(str(err).split()) or type(err).__name__
             detail = detail.replace(str(target), shown).replace(tmp, "")
             raise InputError(shown, f"cannot read as a ROS bag / MCAP: {detail[:200]}") from None

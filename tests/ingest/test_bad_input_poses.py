@@ -84,7 +84,22 @@ def base(data_dir, tmp_path_factory) -> dict[str, Path]:
             msg = _pose_msg(ts2, k, p, q)
             w.write(c, 10**11 + k, ts2.serialize_cdr(msg, "geometry_msgs/msg/PoseStamped"))
     mcap = Path(shutil.copy(next(bag2.glob("*.mcap")), d / "hand.mcap"))
-    return {"bvh": bvh, "angles": angles, "poses": poses, "bag": bag, "bag2": bag2, "mcap": mcap}
+    bag3 = d / "hand_sqlite"
+    with Writer2(bag3, version=9, storage_plugin=StoragePlugin.SQLITE3) as w:
+        c = w.add_connection("/hand/pose", "geometry_msgs/msg/PoseStamped", typestore=ts2)
+        for k, (p, q) in enumerate(zip(rec.position, rec.orientation, strict=True)):
+            msg = _pose_msg(ts2, k, p, q)
+            w.write(c, 10**11 + k, ts2.serialize_cdr(msg, "geometry_msgs/msg/PoseStamped"))
+    db3 = Path(shutil.copy(next(bag3.glob("*.db3")), d / "hand.db3"))
+    return {
+        "bvh": bvh,
+        "angles": angles,
+        "poses": poses,
+        "bag": bag,
+        "bag2": bag2,
+        "mcap": mcap,
+        "db3": db3,
+    }
 
 
 def _lines(p: Path) -> list[str]:
@@ -404,7 +419,7 @@ def test_bases_are_valid(base):
     assert read_bvh(base["bvh"]).t.size == N_FRAMES
     assert read_csv(base["poses"]).t.size == N_FRAMES
     assert read_csv(base["angles"], joints=ANGLES, degrees=True, rate=100).t.size == 59
-    for key in ("bag", "bag2", "mcap"):
+    for key in ("bag", "bag2", "mcap", "db3"):
         np.testing.assert_array_equal(read_bag(base[key]).position, read_bvh(base["bvh"]).position)
 
 
@@ -442,6 +457,7 @@ READERS: dict[str, tuple[str, str, Callable[[Path], object]]] = {
     "angles_csv": ("angles", "m.csv", lambda p: read_csv(p, joints=ANGLES, degrees=True, rate=100)),
     "ros1_bag": ("bag", "m.bag", lambda p: read_bag(p, body="/hand/pose")),
     "mcap": ("mcap", "m.mcap", lambda p: read_bag(p, body="/hand/pose")),
+    "ros2_db3": ("db3", "m.db3", lambda p: read_bag(p, body="/hand/pose")),
 }
 
 
