@@ -1,0 +1,146 @@
+"""DMP models as ``/dmp/model`` messages (``imitate_msgs/msg/DMP``) and back, losslessly.
+
+One message per primitive (segment x DOF group). Every entry of the model's ``get_params()``
+has a field, float64 arrays stay float64, so ``decode(encode(m))`` rebuilds a model whose
+parameters -- and therefore rollouts -- are bit-identical. The fit stage's
+:class:`stages.fit.Primitive` carries the message's bookkeeping (label, index, group, DOF names,
+segment start, frame).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from dmp import CartesianDMP, model_from_params
+from pipeline.log import LogReader, LogWriter
+from pipeline.messages import header, msgclass, time_ns
+from stages.errors import InputError
+from stages.fit import Primitive
+
+TOPIC = "/dmp/model"
+MSGTYPE = "imitate_msgs/msg/DMP"
+_EMPTY = np.zeros(0)
+
+
+def _f(a: Any) -> np.ndarray:
+    return np.ascontiguousarray(np.asarray(a, dtype=np.float64).reshape(-1))
+
+
+def encode(p: Primitive, start_time_ns: int = 0) -> Any:
+    """The ``imitate_msgs/msg/DMP`` message of one primitive."""
+    q = p.model.get_params()
+    kind = q["kind"]
+    ori = kind in ("orientation", "cartesian")
+    stamp = int(start_time_ns) + round(p.segment_start * 1e9)
+    return msgclass(MSGTYPE)(
+        header=header(stamp, p.frame_id),
+        name=p.label,
+        index=int(p.index),
+        group=p.group,
+        kind=kind,
+        formulation=q["formulation"],
+        dof_names=list(p.dof_names),
+        n_dims=int(q.get("n_dims", 0)),
+        n_basis=int(q["n_basis"]),
+        alpha_y=float(q.get("alpha_y", 0.0)),
+        beta_y=float(q.get("beta_y", 0.0)),
+        alpha_z=float(q.get("alpha_z", 0.0)),
+        beta_z=float(q.get("beta_z", 0.0)),
+        alpha_x=float(q["alpha_x"]),
+        width_rule=q["width_rule"],
+        overlap=float(q["overlap"]),
+        method=q["method"],
+        orientation_method=q.get("orientation_method", q["method"] if kind == "orientation"
+                                 else ""),
+        regularization=float(q["regularization"]),
+        refine=int(q.get("refine", 0)),
+        duration=float(q["duration"]),
+        segment_start=float(p.segment_start),
+        centers=_f(q["centers"]),
+        widths=_f(q["widths"]),
+        weights=_f(q["weights"]) if kind != "orientation" else _EMPTY,
+        y0=_f(q["y0"]) if kind != "orientation" else _EMPTY,
+        goal=_f(q["goal"]) if kind != "orientation" else _EMPTY,
+        yd0=_f(q["yd0"]) if kind != "orientation" else _EMPTY,
+        orientation_weights=_f(q["orientation_weights"] if kind == "cartesian" else
+                               q["weights"]) if ori else _EMPTY,
+        q0=_f(q["q0"]) if ori else _EMPTY,
+        q_goal=_f(q["q_goal"] if kind == "cartesian" else q["goal"]) if ori else _EMPTY,
+        omega0=_f(q["omega0"]) if ori else _EMPTY,
+    )
+
+
+def decode(msg: Any, start_time_ns: int = 0, where: str | None = None) -> Primitive:
+    """A :class:`stages.fit.Primitive` (with its model) from one message."""
+    kind = str(msg.kind)
+    n, d = int(msg.n_basis), int(msg.n_dims)
+    a = np.asarray
+    p: dict[str, Any] = {
+        "kind": kind,
+        "formulation": str(msg.formulation),
+        "n_basis": n,
+        "alpha_x": float(msg.alpha_x),
+        "width_rule": str(msg.width_rule),
+        "overlap": float(msg.overlap),
+        "method": str(msg.method),
+        "regularization": float(msg.regularization),
+        "centers": a(msg.centers, dtype=float).copy(),
+        "widths": a(msg.widths, dtype=float).copy(),
+        "duration": float(msg.duration),
+    }
+    try:
+        if kind in ("position", "cartesian"):
+            p.update(
+                n_dims=d, alpha_y=float(msg.alpha_y), beta_y=float(msg.beta_y),
+                weights=a(msg.weights, dtype=float).reshape(d, n),
+                y0=a(msg.y0, dtype=float).copy(), goal=a(msg.goal, dtype=float).copy(),
+                yd0=a(msg.yd0, dtype=float).copy(),
+            )
+        if kind == "orientation":
+            p.update(
+                alpha_z=float(msg.alpha_z), beta_z=float(msg.beta_z), refine=int(msg.refine),
+                weights=a(msg.orientation_weights, dtype=float).reshape(3, n),
+                q0=a(msg.q0, dtype=float).copy(), goal=a(msg.q_goal, dtype=float).copy(),
+                omega0=a(msg.omega0, dtype=float).copy(),
+            )
+        if kind == "cartesian":
+            p.update(
+                alpha_z=float(msg.alpha_z), beta_z=float(msg.beta_z), refine=int(msg.refine),
+                orientation_method=str(msg.orientation_method),
+                orientation_weights=a(msg.orientation_weights, dtype=float).reshape(3, n),
+                q0=a(msg.q0, dtype=float).copy(), q_goal=a(msg.q_goal, dtype=float).copy(),
+                omega0=a(msg.omega0, dtype=float).copy(),
+            )
+        model = model_from_params(p)
+    except (ValueError, KeyError) as exc:
+        raise InputError(where, f"{TOPIC}: primitive {msg.name!r}: {exc}") from None
+    return Primitive(
+        label=str(msg.name), index=int(msg.index), group=str(msg.group),
+        dof_names=[str(x) for x in msg.dof_names], model=model,
+        segment_start=float(msg.segment_start), frame_id=str(msg.header.frame_id),
+    )
+
+
+def write_models(log: LogWriter, primitives: list[Primitive], start_time_ns: int = 0) -> None:
+    """Write every primitive to ``/dmp/model`` (log time = recording start + segment start)."""
+    for p in primitives:
+        msg = encode(p, start_time_ns)
+        log.write(TOPIC, MSGTYPE, msg, time_ns(msg.header.stamp))
+
+
+def read_models(reader: LogReader) -> list[Primitive]:
+    """All primitives of ``/dmp/model``, in execution order (index, then group)."""
+    if TOPIC not in reader.topics:
+        raise InputError(reader.name, f"no {TOPIC} topic (is this a fit or generalize log?)")
+    out = [decode(m.msg, where=reader.name) for m in reader.messages(topics=[TOPIC])]
+    return sorted(out, key=lambda p: (p.index, p.group))
+
+
+def read_primitives(reader: LogReader) -> dict[str, CartesianDMP]:
+    """The Cartesian (pose) primitives by segment label, for the simulate stage."""
+    out = {p.label: p.model for p in read_models(reader) if isinstance(p.model, CartesianDMP)}
+    if not out:
+        raise InputError(reader.name, f"{TOPIC} holds no pose (position + orientation) primitive")
+    return out

@@ -1,0 +1,51 @@
+"""``imitate fit``: DMPs for every segment and DOF group of a demonstration log."""
+
+from __future__ import annotations
+
+import click
+
+from pipeline.commands._common import echo_summary
+from pipeline.steps import run_step
+
+
+@click.command("fit")
+@click.argument("source", metavar="IN.mcap")
+@click.option("-o", "--output", required=True, metavar="OUT.mcap", help="Output log.")
+@click.option("--basis", type=int, default=50, show_default=True,
+              help="Basis functions per degree of freedom.")
+@click.option("--formulation", type=click.Choice(["hoffmann2009", "ijspeert2013"]),
+              default="hoffmann2009", show_default=True,
+              help="hoffmann2009: stable for g = y0 and new goals; ijspeert2013: the seed's "
+              "(g - y0) scaling.")
+@click.option("--widths", type=click.Choice(["overlap", "seed"]), default="overlap",
+              show_default=True,
+              help="Basis widths: constant overlap, or the seed's h_i = N^1.5 / (alpha_x c_i).")
+@click.option("--overlap", type=float, default=0.5, show_default=True,
+              help="Height at which neighbouring basis functions cross (widths=overlap).")
+@click.option("--alpha-y", type=float, default=25.0, show_default=True,
+              help="Transformation-system gain (beta_y = alpha_y / 4).")
+@click.option("--alpha-x", type=float, default=None,
+              help="Phase decay (default ln 100: the phase is 0.01 at the end).")
+@click.option("--method", type=click.Choice(["trajectory", "ridge", "lwr"]),
+              default="trajectory", show_default=True,
+              help="Position weights: least squares on the trajectory, ridge on the forcing "
+              "term, or the seed's per-basis LWR.")
+@click.option("--orientation-method", type=click.Choice(["ridge", "lwr"]), default="ridge",
+              show_default=True, help="Orientation weights.")
+@click.option("--regularization", type=float, default=1e-10, show_default=True,
+              help="Relative ridge parameter.")
+@click.option("--refine", type=int, default=2, show_default=True,
+              help="Orientation refinement passes against the demonstrated rotations.")
+@click.option("--segment", "segments", multiple=True, metavar="LABEL",
+              help="Fit only this segment (repeatable; default: all).")
+@click.option("--dofs", default="auto", show_default=True,
+              metavar="auto|position,orientation,aperture,joints",
+              help="Degree-of-freedom groups to fit.")
+def command(source: str, output: str, segments: tuple[str, ...], **options) -> None:
+    """Learn DMPs (/dmp/model) and write their reproduction (/dmp/rollout/*).
+
+    One primitive per segment and group: the hand pose (position and orientation on one phase,
+    Ude 2014 for the orientation), the grasp aperture, the joint angles.
+    """
+    options["segments"] = list(segments)
+    echo_summary(run_step("fit", [source], output, options))

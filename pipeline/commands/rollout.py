@@ -1,0 +1,119 @@
+"""``imitate rollout``: a fitted DMP log to a trajectory of 4x4 transforms, for a new situation.
+
+The log's pose primitives (``/dmp/model``, group ``pose``) run back to back, each starting where
+the previous one ended (position, orientation and their velocities: :class:`dmp.DMPSequence`).
+``--start`` replaces the first primitive's start, ``--goal`` the last one's goal, ``--duration``
+the total duration (tau = demonstrated / requested, the same path in the new time).
+
+Output, chosen by the file name: ``.csv`` -- header ``t,m00,m01,...,m33`` and one row per
+sample (the transform row-major, ``%.17g``: exact); ``.npy`` -- float64 array (N, 17), column 0
+time (s), columns 1-16 the row-major 4x4 transform. Written atomically.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import tempfile
+from pathlib import Path
+
+import click
+import numpy as np
+
+from pipeline.commands._common import echo_summary, parse_floats
+from stages.errors import InputError
+
+
+def _pose(text: str | None, what: str):
+    if text is None:
+        return None
+    v = parse_floats(text, None, what)
+    if len(v) == 3:
+        return (np.array(v), None)
+    if len(v) == 7:
+        q = np.array(v[3:])
+        if not np.linalg.norm(q) > 0:
+            raise click.BadParameter(f"{what}: quaternion must be non-zero")
+        return (np.array(v[:3]), q / np.linalg.norm(q))
+    if len(v) == 16:
+        return np.array(v).reshape(4, 4)
+    raise click.BadParameter(f"{what} needs X,Y,Z or X,Y,Z,QX,QY,QZ,QW or 16 numbers (a "
+                             f"row-major 4x4), not {text!r}")
+
+
+def write_trajectory(path: Path, t: np.ndarray, H: np.ndarray) -> None:
+    """Atomically write time + row-major 4x4 transforms as .csv or .npy."""
+    data = np.column_stack([t, H.reshape(len(t), 16)])
+    suffix = path.suffix.lower()
+    if suffix not in (".csv", ".npy"):
+        raise InputError(str(path), "output must end in .csv or .npy")
+    if suffix == ".csv":
+        buf = io.StringIO()
+        names = ["t"] + [f"m{i}{j}" for i in range(4) for j in range(4)]
+        buf.write(",".join(names) + "\n")
+        np.savetxt(buf, data, delimiter=",", fmt="%.17g")
+        payload = buf.getvalue().encode()
+    else:
+        b = io.BytesIO()
+        np.save(b, data, allow_pickle=False)
+        payload = b.getvalue()
+    folder = path.parent if str(path.parent) else Path(".")
+    if not folder.is_dir():
+        raise InputError(str(path), "output folder does not exist")
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=folder)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(payload)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+@click.command("rollout")
+@click.argument("source", metavar="DMP.mcap")
+@click.option("-o", "--output", required=True, metavar="traj.csv|traj.npy",
+              help="Output trajectory.")
+@click.option("--start", default=None, metavar="X,Y,Z[,QX,QY,QZ,QW]",
+              help="New start pose (position, optionally quaternion; or 16 numbers: 4x4).")
+@click.option("--goal", default=None, metavar="X,Y,Z[,QX,QY,QZ,QW]", help="New goal pose.")
+@click.option("--duration", type=float, default=None, help="Total duration in s.")
+@click.option("--dt", type=float, default=0.01, show_default=True, help="Sample interval (s).")
+@click.option("--segment", "segments", multiple=True, metavar="LABEL",
+              help="Run only these segments, in the log's order (repeatable; default: all).")
+def command(source: str, output: str, start: str | None, goal: str | None,
+            duration: float | None, dt: float, segments: tuple[str, ...]) -> None:
+    """Roll a fitted DMP out to time + 4x4 homogeneous transforms (the seed's output form)."""
+    from dmp import CartesianDMP, DMPSequence, transforms
+    from pipeline.codecs.dmp import read_models
+    from pipeline.log import LogReader
+
+    if not dt > 0:
+        raise click.BadParameter("--dt must be > 0")
+    if duration is not None and not duration > 0:
+        raise click.BadParameter("--duration must be > 0")
+    p0, pg = _pose(start, "--start"), _pose(goal, "--goal")
+    prims = [p for p in read_models(LogReader(source)) if isinstance(p.model, CartesianDMP)]
+    if segments:
+        have = [p.label for p in prims]
+        missing = [s for s in segments if s not in have]
+        if missing:
+            raise InputError(source, f"no pose primitive for segment(s) "
+                                     f"{', '.join(missing)} (have: {', '.join(have)})")
+        prims = [p for p in prims if p.label in segments]
+    if not prims:
+        raise InputError(source, "/dmp/model holds no pose (position + orientation) primitive")
+    seq = DMPSequence([p.model for p in prims], [p.label for p in prims])
+    tau = 1.0 if duration is None else seq.duration / duration
+    goals = [None] * len(prims)
+    goals[-1] = pg
+    try:
+        t, P, Q = seq.rollout(dt=dt, start=p0, goals=goals, tau=tau)
+    except ValueError as exc:
+        raise InputError(None, str(exc)) from None
+    write_trajectory(Path(output), t, transforms(P, Q))
+    labels = ", ".join(p.label for p in prims)
+    echo_summary(f"rollout: {Path(source).name}: {labels}: {len(t)} poses over "
+                 f"{t[-1]:.3f} s -> {output}")
