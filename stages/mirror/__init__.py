@@ -14,9 +14,10 @@ Aperture, joint angles and segments are carried over unchanged (time does not ch
 angles are not reflected, the info says so). Every decision goes into ``info["mirror"]``, which
 the pipeline step writes into the output's provenance.
 
-Because the body frame is rebuilt from the reflected, renamed torso markers, the result in the
-body frame does not depend on which vertical mirror plane was used: for any plane with a
-horizontal normal the composition is exactly the reflection y -> -y of the body frame.
+Because the body frame is rebuilt from the reflected, renamed torso markers (and the reflected
+vertical), the result in the body frame does not depend on which plane was used: any reflection
+is the sagittal one composed with a rigid motion, which the body frame removes, so the composition
+is exactly y -> -y of the body frame. The plane matters only where no body frame can be built.
 """
 
 from __future__ import annotations
@@ -207,9 +208,9 @@ def mirror(demo: Demonstration, **params: Any) -> Demonstration:
         else:
             plane, plane_info = explicit_plane, {"source": f"given ({p['plane']})"}
         info["plane"] = {**plane.as_dict(), **plane_info}
-        renamed = {k: v for k, v in mirror_names(demo.markers).items() if k != v}
-        info["renamed_markers"] = len(renamed)
+        info["renamed_markers"] = {k: v for k, v in mirror_names(demo.markers).items() if k != v}
         demo = reflect_demo(demo, plane, hand_flip, rename=True)
+        up = plane.matrix @ up  # the reflected body's vertical (unchanged for a vertical plane)
         arm = "left" if arm == "right" else "right"
         if demo.joints is not None:
             info["joints"] = "carried over unchanged (joint angles are not reflected)"

@@ -73,10 +73,10 @@ def test_target_left_and_reflect_always(synth) -> None:
     assert_same(unreflected, as_left)
 
 
-@pytest.mark.parametrize("plane", ["yz", "xz", "1,0.3,0,0.25", "-2,1,0,-1"])
-def test_body_frame_result_does_not_depend_on_the_vertical_plane(synth, plane: str) -> None:
-    """Reflecting across any vertical plane and rebuilding the body frame from the reflected torso
-    is the same map (see stages.mirror's docstring)."""
+@pytest.mark.parametrize("plane", ["yz", "xz", "xy", "1,0.3,0,0.25", "-2,1,0.5,-1"])
+def test_body_frame_result_does_not_depend_on_the_plane(synth, plane: str) -> None:
+    """Reflecting across any plane and rebuilding the body frame from the reflected torso and
+    vertical is the same map (see stages.mirror's docstring)."""
     left = _demo(synth, "left", synth.yaw(25.0))
     assert_same(mirror(left, plane=plane), mirror(left))
 
