@@ -44,8 +44,8 @@ def _row(label: str, r: dict) -> str:
 
 def main() -> int:
     if not (data_dir() / "ue_adl").is_dir():
-        print(f"no ue_adl data under {data_dir()}", file=sys.stderr)
-        return 1
+        print(f"bench_mirror: skipped, no ue_adl data under {data_dir()}", file=sys.stderr)
+        return 0
     print("mirrored-left vs right (cross) beside repetition variability (R-R, L-L); "
           "ratio = cross / mean(R-R, L-L pairs)")  # fmt: skip
     print(f"  {'':<22} {'position (mm)':^30}   {'orientation (deg)':^29}")

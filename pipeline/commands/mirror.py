@@ -17,7 +17,8 @@ from pipeline.steps import run_step
     show_default=True,
     metavar="auto|yz|xz|xy|NX,NY,NZ,D",
     help="Mirror plane in the capture frame; auto: the sagittal plane from the torso "
-    "markers (made vertical).",
+    "markers (made vertical). Once the body frame is built the result is the left/right mirror "
+    "whatever the plane; the plane matters when there are no torso markers.",
 )
 @click.option(
     "--arm",
@@ -60,7 +61,8 @@ from pipeline.steps import run_step
     default="auto",
     show_default=True,
     metavar="auto|x|y|z|-x|-y|-z",
-    help="The capture's vertical; auto: from ingest, else z.",
+    help="The capture's vertical; auto: from ingest, else the capture axis nearest the trunk "
+    "(e.g. Hips -> Head), else z.",
 )
 @click.option(
     "--body-frame",
