@@ -69,6 +69,28 @@ def sniff_bvh(head: bytes) -> bool:
     return text[:9].upper() == b"HIERARCHY"
 
 
+def _local_rotations(sk: BvhSkeleton) -> dict[int, np.ndarray]:
+    """R_local (T, 3, 3) of every joint with rotation channels.
+
+    One ``Rotation.from_euler`` call per distinct channel order (intrinsic, in the listed order)
+    over all joints and frames at once.
+    """
+    n = sk.motion.shape[0]
+    groups: dict[str, list[tuple[int, np.ndarray]]] = {}
+    for j, chans in enumerate(sk.channels):
+        rot = [c for c in chans if c in ROTATION_CHANNELS]
+        if rot:
+            cols = [sk.first_channel[j] + chans.index(c) for c in rot]
+            groups.setdefault("".join(c[0] for c in rot), []).append((j, sk.motion[:, cols]))
+    out: dict[int, np.ndarray] = {}
+    for seq, items in groups.items():
+        angles = np.concatenate([a for _, a in items], axis=0)
+        mats = Rotation.from_euler(seq, angles, degrees=True).as_matrix()
+        for k, (j, _) in enumerate(items):
+            out[j] = mats[k * n : (k + 1) * n]
+    return out
+
+
 def forward_kinematics(sk: BvhSkeleton) -> tuple[np.ndarray, np.ndarray]:
     """World rotations and positions of every joint over all frames (file units).
 
@@ -79,6 +101,7 @@ def forward_kinematics(sk: BvhSkeleton) -> tuple[np.ndarray, np.ndarray]:
     """
     n = sk.motion.shape[0]
     n_j = len(sk.names)
+    local = _local_rotations(sk)
     R = np.empty((n, n_j, 3, 3))
     x = np.empty((n, n_j, 3))
     for j, (parent, chans) in enumerate(zip(sk.parents, sk.channels, strict=True)):
@@ -87,13 +110,7 @@ def forward_kinematics(sk: BvhSkeleton) -> tuple[np.ndarray, np.ndarray]:
         for k, axis in enumerate(POSITION_CHANNELS):
             if axis in chans:
                 t_local[:, k] += cols[:, chans.index(axis)]
-        rot = [c for c in chans if c in ROTATION_CHANNELS]
-        if rot:
-            seq = "".join(c[0] for c in rot)  # intrinsic, in the listed order
-            angles = np.stack([cols[:, chans.index(c)] for c in rot], axis=1)
-            R_local = Rotation.from_euler(seq, angles, degrees=True).as_matrix()
-        else:
-            R_local = np.broadcast_to(np.eye(3), (n, 3, 3))
+        R_local = local.get(j, np.broadcast_to(np.eye(3), (n, 3, 3)))
         if parent < 0:
             R[:, j] = R_local
             x[:, j] = t_local

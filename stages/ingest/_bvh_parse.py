@@ -220,7 +220,7 @@ def _parse_motion(path: str, lines: list[str], motion_at: int, sk: BvhSkeleton) 
             raise InputError(path, f"line {number}: {len(cells)} values, expected {n_ch}{hint}")
         values.extend(cells)
     try:
-        motion = np.array(values, dtype=float).reshape(len(rows), n_ch)
+        motion = np.array(list(map(float, values))).reshape(len(rows), n_ch)
     except ValueError:
         bad = next(
             ((n, c) for n, s in rows for c in s.split() if not _is_float(c)), (rows[0][0], "?")
