@@ -129,3 +129,35 @@ def test_other_channels_are_carried_over(synth) -> None:
         np.linalg.norm(obj_p - left.position, axis=1), rtol=0, atol=1e-12,
     )  # fmt: skip
     np.testing.assert_allclose(np.linalg.norm(out.object_orientation, axis=1), 1.0, atol=1e-12)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_through_files_with_marker_noise(tmp_path, seed: int) -> None:
+    """End to end as users run it: the bundled synthetic motion and its left-arm mirror image
+    (``stages.synth.mirror_demo``), each observed with its own marker noise and gaps, written as
+    Vicon CSV, ingested (gap fill, 10 Hz low-pass, Kabsch, trimming) and mirror-corrected.
+
+    Noise budget (sigma = 0.6 mm per coordinate, 4 markers of ~35 mm radius, low-pass keeping
+    ~8/50 of the band): centroid sd 0.6 / 2 * 0.4 = 0.12 mm per coordinate, so the mean distance of
+    two independent estimates is ~0.3 mm; orientation sd ~0.6 / (35 * 2) * 0.4 rad = 0.2 deg per
+    axis, a mean difference angle of ~0.5 deg. Bounds at about 3x those: 1 mm and 1.5 deg.
+    """
+    from stages.ingest import ingest_file
+    from stages.synth import MARKER_ORDER, SUBJECT, make_demo, mirror_demo
+    from stages.synth._observe import observe
+    from stages.synth._write import format_vicon_csv, write_bytes
+
+    right = make_demo((200.0, 250.0), np.random.default_rng([seed, 0, 0]))
+    out = {}
+    for arm, demo, noise_seed in (("right", right, 10), ("left", mirror_demo(right), 20)):
+        observed, _ = observe(demo.markers, np.random.default_rng([noise_seed, seed]), arm)
+        path = tmp_path / f"{arm}.csv"
+        write_bytes(path, format_vicon_csv(SUBJECT, 100.0, MARKER_ORDER, observed))
+        out[arm] = mirror(ingest_file(path, body="RHAN" if arm == "right" else "LHAN"))
+    a, b = out["right"], out["left"]
+    assert b.info["mirror"]["reflected"] and b.arm == "right" and b.frame_id == "body"
+    _, ia, ib = np.intersect1d(np.round(a.t, 6), np.round(b.t, 6), return_indices=True)
+    assert len(ia) > 0.95 * max(a.n_samples, b.n_samples)  # trimming agrees to a few samples
+    dp = np.linalg.norm(a.position[ia] - b.position[ib], axis=1)
+    assert dp.mean() < 1e-3
+    assert np.degrees(_angle(a.orientation[ia], b.orientation[ib]).mean()) < 1.5
