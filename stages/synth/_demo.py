@@ -9,7 +9,7 @@ rest
 reach
     minimum-jerk transport of the hand to the pre-grasp pose beside the bottle, with a small
     lift-off arc, the hand turning from palm-down to a thumb-up power grasp (a roll of 40-55 deg
-    about the forearm plus the turn towards the bottle: 40-60 deg in all) and the aperture
+    about the forearm plus the turn towards the bottle: roughly 40-60 deg in all) and the aperture
     opening to a peak at ~65 % of the reach (Jeannerod 1984);
 grasp
     hand still, fingers close on the bottle (aperture = bottle diameter + marker offsets);
