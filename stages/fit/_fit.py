@@ -209,7 +209,8 @@ def _fit_groups(part: Demonstration, t: np.ndarray, groups: list[str], kw: dict[
             out.append(("position", ["x", "y", "z"],
                         DMP(3, method=p["method"], **kw).fit(t, part.position)))
         elif ori:
-            o = OrientationDMP(method=p["orientation_method"], refine=int(p["refine"]), **kw)
+            okw = {("alpha_z" if k == "alpha_y" else k): v for k, v in kw.items()}
+            o = OrientationDMP(method=p["orientation_method"], refine=int(p["refine"]), **okw)
             out.append(("orientation", [], o.fit(t, part.orientation)))
         if "aperture" in groups:
             ap = np.asarray(part.aperture)[:, None]

@@ -1,0 +1,67 @@
+"""The fit stage's core on an in-memory demonstration: segments x groups, errors, bad input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from dmp import DMP, CartesianDMP
+from dmp._so3 import angle_between
+from stages.errors import InputError
+from stages.fit import fit
+
+
+def test_every_segment_and_group(demo):
+    r = fit(demo)
+    got = [(p.label, p.group) for p in r.primitives]
+    assert got == [("reach", "pose"), ("reach", "aperture"), ("reach", "joints"),
+                   ("transport", "pose"), ("transport", "aperture"), ("transport", "joints")]
+    reach = r.primitives[0]
+    assert isinstance(reach.model, CartesianDMP) and reach.frame_id == "body"
+    assert reach.segment_start == 0.0 and r.primitives[3].segment_start == pytest.approx(1.2)
+    assert r.primitives[2].dof_names == ["shoulder", "elbow"]
+    # the reproduction covers the demonstration once, at its sample times
+    ro = r.rollout["pose"]
+    np.testing.assert_allclose(ro["t"], demo.t, atol=1e-9)
+    assert np.abs(ro["position"] - demo.position).max() < 1e-4
+    assert angle_between(ro["orientation"], demo.orientation).max() < np.radians(0.05)
+    e = r.info["errors"]["reach"]
+    assert e["position_goal_error_m"] < 1e-5 and e["orientation_goal_error_deg"] < 0.05
+
+
+@pytest.mark.filterwarnings("ignore:ijspeert2013:RuntimeWarning")
+def test_selection_of_segments_dofs_and_parameters(demo):
+    r = fit(demo, segments=["transport"], dofs="position,aperture", basis=20,
+            formulation="ijspeert2013", widths="seed", method="lwr")
+    assert [(p.label, p.group) for p in r.primitives] == [("transport", "position"),
+                                                         ("transport", "aperture")]
+    m = r.primitives[0].model
+    assert isinstance(m, DMP) and m.n_basis == 20 and m.formulation == "ijspeert2013"
+    assert m.width_rule == "seed" and m.method == "lwr"
+    only_ori = fit(demo, dofs=["orientation"])
+    assert {p.group for p in only_ori.primitives} == {"orientation"}
+
+
+def test_no_segments_means_one_movement(demo):
+    r = fit(demo.replace(segments=[]), dofs="joints")
+    assert [p.label for p in r.primitives] == ["movement"]
+
+
+@pytest.mark.parametrize("params,match", [
+    ({"segments": ["grasp"]}, "no segment 'grasp'"),
+    ({"dofs": "elbow"}, "unknown group"),
+    ({"basis": 1}, "basis"),
+    ({"formulation": "x"}, "formulation"),
+    ({"bogus": 1}, "unknown parameter"),
+])
+def test_bad_parameters(demo, params, match):
+    with pytest.raises(InputError, match=match):
+        fit(demo, **params)
+
+
+def test_missing_group_and_short_segment(demo):
+    from stages.demonstration import Segment
+    with pytest.raises(InputError, match="no aperture"):
+        fit(demo.replace(aperture=None), dofs="aperture")
+    with pytest.raises(InputError, match="at least 3"):
+        fit(demo.replace(segments=[Segment("blink", 1.0, 1.01)]))
