@@ -95,7 +95,6 @@ def test_parallel_jobs_give_identical_outputs(tmp_path: Path, recordings: Path) 
 
 
 def test_dask_local_cluster_gives_identical_outputs(tmp_path: Path, recordings: Path) -> None:
-    pytest.importorskip("distributed")
     (tmp_path / "a").mkdir()
     (tmp_path / "b").mkdir()
     local = load_graph(_config(tmp_path / "a", recordings))
