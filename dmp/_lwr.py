@@ -58,6 +58,7 @@ import numpy as np
 #: Default bandwidth grid, in units of the input spread (D = M / h^2); inf = global linear.
 DEFAULT_BANDWIDTHS: tuple[float, ...] = (*np.geomspace(0.1, 10.0, 25).tolist(), np.inf)
 
+_CHUNK = 1 << 22  # queries x library points per block in predict (32 MB of kernel)
 _EXP_CAP = 700.0  # exp(700) ~ 1e304: largest penalty scale before overflow
 
 
@@ -96,6 +97,10 @@ class LWR:
         barely varies (marker noise) from counting as much as one that does.
     bandwidths : sequence of float
         Grid for ``bandwidth="loo"``.
+    max_loo : int
+        Libraries larger than this evaluate the leave-one-out criterion on a fixed random
+        subset (seed 0) of this many held-out demonstrations: the criterion is a mean over
+        held-out points, and each costs O(n p); a subset estimates it without bias.
 
     Attributes (after ``fit``)
     --------------------------
@@ -111,6 +116,7 @@ class LWR:
         regularization: float | Sequence[float] = 1e-3,
         metric: np.ndarray | None = None,
         bandwidths: Sequence[float] = DEFAULT_BANDWIDTHS,
+        max_loo: int = 250,
     ) -> None:
         if isinstance(bandwidth, str) and bandwidth != "loo":
             raise ValueError(f"bandwidth must be a positive number or 'loo', not {bandwidth!r}")
@@ -126,6 +132,9 @@ class LWR:
         self.regularization = regularization
         self.metric = None if metric is None else np.asarray(metric, dtype=float)
         self.bandwidths = bws
+        if int(max_loo) < 1:
+            raise ValueError(f"max_loo must be >= 1, got {max_loo}")
+        self.max_loo = int(max_loo)
 
     # ------------------------------------------------------------------ fitting
     def fit(self, X: np.ndarray, Y: np.ndarray, output_metric: np.ndarray | None = None) -> LWR:
@@ -175,39 +184,79 @@ class LWR:
                 raise ValueError(f"output_metric must be ({Y.shape[1]}, {Y.shape[1]}), "
                                  f"got {output_metric.shape}")
         self.output_metric_ = output_metric
+        n = X.shape[0]
+        if n > self.max_loo:  # a fixed (seeded) subset of held-out points for large libraries
+            pick = np.random.default_rng(0).choice(n, self.max_loo, replace=False)
+            self.loo_index_ = np.sort(pick)
+        else:
+            self.loo_index_ = np.arange(n)
         regs = np.atleast_1d(np.asarray(self.regularization, dtype=float))
         bws = self.bandwidths if self.bandwidth == "loo" else np.array([float(self.bandwidth)])
         best = None
-        for lam in regs:
+        results = {}
+        for h in bws:
+            D = base * 0.0 if np.isinf(h) else base / h**2
+            Ls = (self._kernels(X[self.loo_index_], D, regs) if X.shape[0] > 1
+                  else [None] * len(regs))
+            for lam, L in zip(regs, Ls, strict=True):
+                results[(float(lam), float(h))] = (self._loo(D, float(lam), L), D)
+        for lam in regs:  # same order of preference as before: smallest lambda, then h
             for h in bws:
-                D = base * 0.0 if np.isinf(h) else base / h**2
-                err = self._loo(D, float(lam))
+                err, D = results[(float(lam), float(h))]
                 if best is None or err < best[0] - 1e-12 * abs(best[0]):
                     best = (err, float(h), float(lam), D)
         self.loo_error_, self.bandwidth_, self.regularization_, self.metric_ = best
         return self
 
     # ------------------------------------------------------------------ core
-    def _kernel(self, Xq: np.ndarray, D: np.ndarray, lam: float, exclude_self: bool = False
-                ) -> np.ndarray:
+    def _kernel(self, Xq: np.ndarray, D: np.ndarray, lam: float,
+                exclude: np.ndarray | None = None) -> np.ndarray:
         """Equivalent kernel L (m, n): prediction = L @ Y.  See module docstring."""
-        X = self.X_
-        n = X.shape[0]
-        diff = X[None, :, :] - Xq[:, None, :]                       # (m, n, d)
-        logw = -0.5 * np.sum((diff @ D) * diff, axis=2)
-        if exclude_self:
-            np.fill_diagonal(logw, -np.inf)
+        return self._kernels(Xq, D, (lam,), exclude)[0]
+
+    def _design(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Cached: library mean, centered X, X_b = [X 1] and the rows' outer products."""
+        cache = getattr(self, "_cache", None)
+        if cache is None or cache[0] is not self.X_:
+            X = self.X_
+            n, d = X.shape
+            c = X.mean(axis=0)
+            Xb = np.concatenate([X, np.ones((n, 1))], axis=1)
+            outer = (Xb[:, :, None] * Xb[:, None, :]).reshape(n, (d + 1) ** 2)
+            cache = (X, c, X - c, Xb, outer)
+            self._cache = cache
+        return cache[1:]
+
+    def _kernels(self, Xq: np.ndarray, D: np.ndarray, lams: Sequence[float],
+                 exclude: np.ndarray | None = None) -> list[np.ndarray]:
+        """Equivalent kernels for several ridge values (weights and X^T W X computed once).
+
+        ``exclude[k]``: index of a library point whose weight is 0 for query k (its own).
+        """
+        d = self.X_.shape[1]
+        # squared Mahalanobis distances by one matrix product, about the library mean (so that
+        # the expansion x^T D x - 2 q^T D x + q^T D q does not lose digits far from the origin)
+        c, Xc, Xb, outer = self._design()
+        Qc = Xq - c
+        XD = Xc @ D
+        d2 = (np.sum(XD * Xc, axis=1)[None, :] - 2.0 * (Qc @ XD.T)
+              + np.sum((Qc @ D) * Qc, axis=1)[:, None])
+        logw = -0.5 * np.maximum(d2, 0.0)
+        if exclude is not None:
+            logw[np.arange(len(exclude)), exclude] = -np.inf
         m = logw.max(axis=1, keepdims=True)                          # (m, 1)
         w = np.exp(logw - m)
-        Xb = np.concatenate([X, np.ones((n, 1))], axis=1)            # (n, d+1)
-        A = np.matmul((w[:, :, None] * Xb).transpose(0, 2, 1), Xb)   # X_b^T W X_b
-        A = A + (lam * np.exp(np.minimum(-m, _EXP_CAP)))[:, :, None] * np.diag(self.penalty_)
+        A0 = (w @ outer).reshape(-1, d + 1, d + 1)                   # X_b^T W X_b
         qb = np.concatenate([Xq, np.ones((Xq.shape[0], 1))], axis=1)
-        z = _solve(A, qb)                                            # A^-1 [x_q; 1]
-        return w * (z @ Xb.T)                                        # (m, n)
+        scale = np.exp(np.minimum(-m, _EXP_CAP))[:, :, None] * np.diag(self.penalty_)
+        out = []
+        for lam in lams:
+            z = _solve(A0 + lam * scale, qb)                         # A^-1 [x_q; 1]
+            out.append(w * (z @ Xb.T))                               # (m, n)
+        return out
 
-    def _loo(self, D: np.ndarray, lam: float) -> float:
-        resid = self._loo_residuals(D, lam)
+    def _loo(self, D: np.ndarray, lam: float, L: np.ndarray | None = None) -> float:
+        resid = self._loo_residuals(D, lam, L)
         if self.output_metric_ is not None:
             return float(np.mean(np.einsum("ij,jk,ik->i", resid, self.output_metric_, resid)))
         sc = self.output_scale_
@@ -216,21 +265,24 @@ class LWR:
             return 0.0
         return float(np.mean(np.sum((resid[:, nz] / sc[nz]) ** 2, axis=1)))
 
-    def _loo_residuals(self, D: np.ndarray, lam: float) -> np.ndarray:
+    def _loo_residuals(self, D: np.ndarray, lam: float, L: np.ndarray | None = None
+                       ) -> np.ndarray:
         """y_i - y_hat_{-i}(x_i) for every demonstration, closed form where it is defined."""
         X, Y = self.X_, self.Y_
         n = X.shape[0]
+        idx = self.loo_index_
         if n < 2:
-            return np.zeros_like(Y)
-        L = self._kernel(X, D, lam)
-        H = np.diag(L).copy()
-        resid = Y - L @ Y
+            return np.zeros((idx.size, Y.shape[1]))
+        if L is None:
+            L = self._kernel(X[idx], D, lam)
+        H = L[np.arange(idx.size), idx]
+        resid = Y[idx] - L @ Y
         bad = H > 1.0 - 1e-8
         ok = ~bad
         resid[ok] /= (1.0 - H[ok])[:, None]
         if bad.any():
-            Lx = self._kernel(X, D, lam, exclude_self=True)
-            resid[bad] = Y[bad] - Lx[bad] @ Y
+            Lx = self._kernel(X[idx[bad]], D, lam, exclude=idx[bad])
+            resid[bad] = Y[idx[bad]] - Lx @ Y
         return resid
 
     # ------------------------------------------------------------------ public API
@@ -256,7 +308,9 @@ class LWR:
     def predict(self, Xq: np.ndarray) -> np.ndarray:
         """Predictions [x_q^T 1] beta_q for one query (d,) -> (p,) or many (m, d) -> (m, p)."""
         q, single = self._queries(Xq)
-        out = self._kernel(q, self.metric_, self.regularization_) @ self.Y_
+        step = max(1, _CHUNK // self.X_.shape[0])  # bounded (m, n, d+1) temporaries
+        out = np.concatenate([self._kernel(q[i:i + step], self.metric_, self.regularization_)
+                              @ self.Y_ for i in range(0, q.shape[0], step)])
         return out[0] if single else out
 
     def loo_error(self) -> float:
@@ -265,9 +319,12 @@ class LWR:
         return float(self.loo_error_)
 
     def loo_predictions(self) -> np.ndarray:
-        """y_hat_{-i}(x_i), shape (n, p): each demonstration predicted without itself."""
+        """y_hat_{-i}(x_i), shape (n, p): each demonstration predicted without itself.
+
+        For a library larger than ``max_loo``: the rows of ``loo_index_`` only.
+        """
         self._check_fitted()
-        return self.Y_ - self._loo_residuals(self.metric_, self.regularization_)
+        return self.Y_[self.loo_index_] - self._loo_residuals(self.metric_, self.regularization_)
 
     def get_params(self) -> dict[str, Any]:
         """Everything ``from_params`` needs to predict bit-identically (numpy arrays, floats)."""
@@ -299,6 +356,8 @@ class LWR:
             obj.regularization_ = float(params["regularization"])
             obj.loo_error_ = float(params["loo_error"])
             obj.output_metric_ = None
+            obj.max_loo = max(X.shape[0], 1)
+            obj.loo_index_ = np.arange(X.shape[0])
         except KeyError as e:
             raise ValueError(f"LWR parameters lack {e.args[0]!r}") from None
         if X.shape[0] != Y.shape[0] or obj.output_scale_.size != Y.shape[1]:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from dmp._lwr import LWR
+from dmp._lwr import LWR, isotropic_metric
 
 
 def naive(X, Y, xq, D, lam=0.0, R=None):
@@ -157,3 +157,37 @@ def test_bad_arguments():
         LWR(bandwidth=-1.0)
     with pytest.raises(ValueError, match="lack"):
         LWR.from_params({"X": X})
+
+
+def test_output_metric_criterion_equals_brute_force():
+    X, Y = library(n=12)
+    M = np.array([[2.0, 0.5, 0.0], [0.5, 1.0, 0.0], [0.0, 0.0, 3.0]])
+    m = LWR(bandwidth=0.7, regularization=1e-3).fit(X, Y, output_metric=M)
+    r = Y - m.loo_predictions()
+    assert m.loo_error() == pytest.approx(np.mean([ri @ M @ ri for ri in r]), rel=1e-12)
+    with pytest.raises(ValueError, match="output_metric"):
+        LWR().fit(X, Y, output_metric=np.eye(2))
+
+
+def test_isotropic_metric_and_its_ridge_units():
+    rng = np.random.default_rng(7)
+    X = np.column_stack([rng.normal(0, 0.04, 20), rng.normal(0, 0.001, 20),
+                         rng.normal(0, 0.3, 20)])
+    M = isotropic_metric(X, [[0, 1], [2]])
+    v = X.var(0)
+    np.testing.assert_allclose(np.diag(M), [2 / (v[0] + v[1])] * 2 + [1 / v[2]])
+    m = LWR(metric=M, bandwidth=1.0).fit(X, X[:, :1])
+    # the slope ridge is in the metric's units: R_jj = 1 / M_jj, no penalty on the bias
+    np.testing.assert_allclose(m.get_params()["penalty"], np.append(1 / np.diag(M), 0.0))
+
+
+def test_loo_on_a_subset_for_large_libraries():
+    X, Y = library(n=15)
+    m = LWR(bandwidth=0.5, max_loo=6).fit(X, Y)
+    full = LWR(bandwidth=0.5).fit(X, Y)
+    idx = m.loo_index_
+    assert idx.size == 6 and np.array_equal(idx, np.sort(idx))
+    np.testing.assert_allclose(m.loo_predictions(), full.loo_predictions()[idx], rtol=1e-12)
+    sc = Y.std(0)
+    r = Y[idx] - full.loo_predictions()[idx]
+    assert m.loo_error() == pytest.approx(np.mean(np.sum((r / sc) ** 2, 1)), rel=1e-12)
