@@ -147,7 +147,7 @@ def case_pose():
     t, P, Q = pose_demo()
     dt = t[1] - t[0]
     ours = {}
-    for refine in (2, 0):
+    for refine in (1, 0):
         c = CartesianDMP(50)
         c.orientation.refine = refine
         fc = best_time(cold(lambda c=c: c.fit(t, P, Q)), min_reps=3)
@@ -158,7 +158,7 @@ def case_pose():
         row(f"imitate CartesianDMP refine={refine} (cold)", fc, rw, rmse(P2, P),
             f" m, rot {rms:.2e} deg rms / {mx:.2e} max")
         ours[refine] = (fc, fw, rw, rmse(P2, P), rms)
-        if refine == 2:
+        if refine == 1:
             print(f"  {'':<34s} fit {fw * 1e3:9.3f} ms warm")
     mp = {}
     try:
@@ -179,7 +179,7 @@ def case_pose():
     if mp:
         fastest = min(mp, key=lambda k: mp[k][1])
         f_mp, r_mp, e_mp, o_mp = mp[fastest]
-        for refine in (2, 0):
+        for refine in (1, 0):
             fc, fw, rw, e, o = ours[refine]
             print(f"  ratio vs movement_primitives ({fastest}), refine={refine}: fit "
                   f"{f_mp / fc:.1f}x (target >= 50x); rollout {r_mp / rw:.1f}x (target >= 20x); "

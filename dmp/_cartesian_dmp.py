@@ -7,7 +7,8 @@ homogeneous transform or as a pair ``(p, q)`` (``q`` a quaternion (x, y, z, w) o
 
 Parameters (``get_params`` / ``from_params``): one flat dict, ``"kind": "cartesian"``, the
 position keys of :mod:`dmp._dmp` (``weights`` (3, N), ``y0``/``goal``/``yd0`` (3,), ...) plus
-``"alpha_z"``, ``"beta_z"``, ``"orientation_method"``, ``"orientation_weights"`` (3, N),
+``"alpha_z"``, ``"beta_z"``, ``"orientation_method"``, ``"refine"``, ``"orientation_weights"``
+(3, N),
 ``"q0"``, ``"q_goal"`` (4,) and ``"omega0"`` (3,).
 """
 
@@ -78,6 +79,7 @@ class CartesianDMP:
         regularization: float = 1e-10,
         derivative_window: int = 7,
         derivative_order: int = 3,
+        refine: int = 1,
     ) -> None:
         self.position = DMP(
             3, n_basis, formulation, alpha_y, beta_y, alpha_x, width_rule, overlap, method,
@@ -86,7 +88,7 @@ class CartesianDMP:
         self.orientation = OrientationDMP(
             n_basis, formulation, alpha_y if alpha_z is None else alpha_z, beta_z, alpha_x,
             width_rule, overlap, orientation_method, regularization, derivative_window,
-            derivative_order,
+            derivative_order, refine,
         )
 
     @property
@@ -174,6 +176,7 @@ class CartesianDMP:
             alpha_z=o["alpha_z"],
             beta_z=o["beta_z"],
             orientation_method=o["method"],
+            refine=o["refine"],
             orientation_weights=o["weights"],
             q0=o["q0"],
             q_goal=o["goal"],
@@ -201,6 +204,7 @@ class CartesianDMP:
             "overlap": p.get("overlap", 0.5),
             "method": p.get("orientation_method", "ridge"),
             "regularization": p.get("regularization", 1e-10),
+            "refine": int(p.get("refine", 1)),
             "weights": p["orientation_weights"],
             "q0": p["q0"],
             "goal": p["q_goal"],

@@ -18,8 +18,12 @@ Integration: a second-order Runge-Kutta-Munthe-Kaas (Heun) step on SO(3)/S^3 -- 
 of the rotation is an exponential map, ``R <- exp([h (eta + eta~)/2]x) R``, so the rotation never
 leaves SO(3) (to rounding; the matrix form also applies one Newton step of the polar
 decomposition, ``R <- R (3 I - R^T R) / 2``, so rounding does not accumulate over long runs).
-Steps longer than ``H_MAX = 1/500`` of the movement are split into equal substeps, so the
-result hardly depends on the output ``dt`` (global error O(h^2)).
+The rollout integrates on a fixed grid of ``H_MAX = 1/500`` of the movement (independent of
+``dt`` and tau, so every rollout samples one and the same trajectory of the phase) and samples
+it at the output times by cubic Hermite interpolation in the tangent space (``theta(0) = 0``,
+``theta'(0) = eta_j``, ``theta(H) = log(q_{j+1} q_j^-1)``, ``theta'(H) = dexp^-1(eta_{j+1})``;
+error O(H^4), exact at grid points); the closed-loop :meth:`OrientationDMP.step` splits a
+``dt`` longer than ``H_MAX`` into equal substeps. Global error O(H^2).
 Fitting: the forcing term from local-polynomial derivatives of the (sign-continuous)
 quaternions, then ``refine`` Gauss-Newton passes against the demonstrated rotations
 (:meth:`OrientationDMP._refine`), which remove the derivative estimation bias.
@@ -53,11 +57,14 @@ from dmp._so3 import (
     quat_canonical,
     quat_conj,
     quat_continuous,
+    quat_exp,
     quat_from_matrix,
     quat_log,
     quat_mul,
     quat_normalize,
+    so3_exp,
     so3_exp_single,
+    so3_log,
     so3_log_single,
 )
 
@@ -103,7 +110,7 @@ class OrientationDMP:
         regularization: float = 1e-10,
         derivative_window: int = 7,
         derivative_order: int = 3,
-        refine: int = 2,
+        refine: int = 1,
     ) -> None:
         if formulation not in FORMULATIONS:
             raise ValueError(f"formulation must be one of {FORMULATIONS}, got {formulation!r}")
@@ -248,16 +255,18 @@ class OrientationDMP:
         n = math.ceil(self.duration / tau / dt - 1e-9) + 1
         t = np.arange(n) * dt
         h = dt * k
-        m = max(1, math.ceil(h / H_MAX - 1e-9))
-        F = self._forcing(np.arange((n - 1) * m + 1) * (h / m), q0, qg)
+        s_out = np.arange(n) * h
+        # internal grid s_j = j H, independent of dt and tau; outputs by dense interpolation
+        M = max(1, math.ceil(s_out[-1] / H_MAX - 1e-9))
+        F = self._forcing(np.arange(M + 1) * H_MAX, q0, qg)
         if form == "quaternion":
-            Q, E = _integrate_quat(q0, qg, eta0, F, h / m, self.alpha_z, self.beta_z)
+            nodes = _integrate_quat(q0, qg, eta0, F, H_MAX, self.alpha_z, self.beta_z)
+            Q, E = _dense_quat(*nodes, H_MAX, s_out)
         elif form == "matrix":
-            Q, E = _integrate_matrix(q0, qg, eta0, F, h / m, self.alpha_z, self.beta_z)
+            nodes = _integrate_matrix(q0, qg, eta0, F, H_MAX, self.alpha_z, self.beta_z)
+            Q, E = _dense_matrix(*nodes, H_MAX, s_out)
         else:
             raise ValueError(f"form must be 'quaternion' or 'matrix', got {form!r}")
-        if m > 1:
-            Q, E = Q[::m], E[::m]
         if return_velocity:
             return t, Q, E * k
         return t, Q
@@ -282,7 +291,7 @@ class OrientationDMP:
         F = self._forcing(state.s + np.arange(m + 1) * (h / m), state.q0, state.goal)
         if coupling is not None:
             F = F + np.asarray(coupling, dtype=float) / (k * k)
-        Q, E = _integrate_quat(
+        Q, E, _ = _integrate_quat(
             quat_normalize(state.q), state.goal, state.omega / k, F, h / m, self.alpha_z,
             self.beta_z,
         )
@@ -321,7 +330,7 @@ class OrientationDMP:
             n, str(p.get("formulation", "hoffmann2009")), float(p["alpha_z"]), float(p["beta_z"]),
             float(p["alpha_x"]), str(p.get("width_rule", "overlap")), float(p.get("overlap", 0.5)),
             str(p.get("method", "ridge")), float(p.get("regularization", 1e-10)),
-            refine=int(p.get("refine", 2)),
+            refine=int(p.get("refine", 1)),
         )
 
         def arr(name: str, shape: tuple[int, ...]) -> np.ndarray:
@@ -345,19 +354,25 @@ class OrientationDMP:
 
 
 def _integrate_quat(q0, qg, eta0, F, h, az, bz):
-    """RKMK-Heun in quaternion form, plain-float inner loop (the fast path)."""
+    """RKMK-Heun on unit quaternions over the grid of ``F`` (n, 3); plain-float inner loop.
+
+    Returns the quaternions (n, 4), angular velocities eta (n, 3) and accelerations eta' (n, 3)
+    at the grid points.
+    """
     n = F.shape[0]
     out = np.empty((n, 4))
     outE = np.empty((n, 3))
+    outA = np.empty((n, 3))
     gx, gy, gz, gw = (float(v) for v in qg)
     x, y, z, w = (float(v) for v in q0)
     ex, ey, ez = (float(v) for v in eta0)
     Fl = F.tolist()
     sqrt, atan2, sin, cos = math.sqrt, math.atan2, math.sin, math.cos
     azbz = az * bz
-
-    def log_goal(x, y, z, w):
-        # e = 2 log(q_g * conj(q)), shortest arc
+    hh = 0.5 * h
+    Q_, E_, A_ = [], [], []
+    for i in range(n):
+        # a1 = alpha (beta e - eta) + f, e = 2 log(q_g * conj(q)) (shortest arc)
         rx = -gw * x + gx * w - gy * z + gz * y
         ry = -gw * y + gx * z + gy * w - gz * x
         rz = -gw * z - gx * y + gy * x + gz * w
@@ -365,46 +380,56 @@ def _integrate_quat(q0, qg, eta0, F, h, az, bz):
         if rw < 0:
             rx, ry, rz, rw = -rx, -ry, -rz, -rw
         nv = sqrt(rx * rx + ry * ry + rz * rz)
-        if nv < 1e-6 * rw:
-            f = 2.0 / rw * (1.0 - (nv / rw) ** 2 / 3.0)
-        else:
-            f = 2.0 * atan2(nv, rw) / nv
-        return rx * f, ry * f, rz * f
-
-    def expmul(vx, vy, vz, x, y, z, w):
-        # exp(v) * q
-        th = sqrt(vx * vx + vy * vy + vz * vz)
-        k = 0.5 - th * th / 48.0 if th < 1e-4 else sin(0.5 * th) / th
-        ax, ay, az_, aw = vx * k, vy * k, vz * k, cos(0.5 * th)
-        return (
-            aw * x + ax * w + ay * z - az_ * y,
-            aw * y - ax * z + ay * w + az_ * x,
-            aw * z + ax * y - ay * x + az_ * w,
-            aw * w - ax * x - ay * y - az_ * z,
-        )
-
-    for i in range(n):
-        out[i] = (x, y, z, w)
-        outE[i] = (ex, ey, ez)
+        f = 2.0 / rw * (1.0 - (nv / rw) ** 2 / 3.0) if nv < 1e-6 * rw else 2.0 * atan2(nv, rw) / nv
+        f0 = Fl[i]
+        a1x = azbz * rx * f - az * ex + f0[0]
+        a1y = azbz * ry * f - az * ey + f0[1]
+        a1z = azbz * rz * f - az * ez + f0[2]
+        Q_.append((x, y, z, w))
+        E_.append((ex, ey, ez))
+        A_.append((a1x, a1y, a1z))
         if i == n - 1:
             break
-        f0, f1 = Fl[i], Fl[i + 1]
-        lx, ly, lz = log_goal(x, y, z, w)
-        a1x = azbz * lx - az * ex + f0[0]
-        a1y = azbz * ly - az * ey + f0[1]
-        a1z = azbz * lz - az * ez + f0[2]
-        px, py, pz, pw = expmul(h * ex, h * ey, h * ez, x, y, z, w)
+        # predictor: p = exp(h eta) q, eta~ = eta + h a1
+        vx, vy, vz = h * ex, h * ey, h * ez
+        th = sqrt(vx * vx + vy * vy + vz * vz)
+        k = 0.5 - th * th / 48.0 if th < 1e-4 else sin(0.5 * th) / th
+        bx, by, bz_, bw = vx * k, vy * k, vz * k, cos(0.5 * th)
+        px = bw * x + bx * w + by * z - bz_ * y
+        py = bw * y - bx * z + by * w + bz_ * x
+        pz = bw * z + bx * y - by * x + bz_ * w
+        pw = bw * w - bx * x - by * y - bz_ * z
         tx, ty, tz = ex + h * a1x, ey + h * a1y, ez + h * a1z
-        lx, ly, lz = log_goal(px, py, pz, pw)
-        a2x = azbz * lx - az * tx + f1[0]
-        a2y = azbz * ly - az * ty + f1[1]
-        a2z = azbz * lz - az * tz + f1[2]
-        hh = 0.5 * h
-        x, y, z, w = expmul(hh * (ex + tx), hh * (ey + ty), hh * (ez + tz), x, y, z, w)
+        rx = -gw * px + gx * pw - gy * pz + gz * py
+        ry = -gw * py + gx * pz + gy * pw - gz * px
+        rz = -gw * pz - gx * py + gy * px + gz * pw
+        rw = gw * pw + gx * px + gy * py + gz * pz
+        if rw < 0:
+            rx, ry, rz, rw = -rx, -ry, -rz, -rw
+        nv = sqrt(rx * rx + ry * ry + rz * rz)
+        f = 2.0 / rw * (1.0 - (nv / rw) ** 2 / 3.0) if nv < 1e-6 * rw else 2.0 * atan2(nv, rw) / nv
+        f1 = Fl[i + 1]
+        a2x = azbz * rx * f - az * tx + f1[0]
+        a2y = azbz * ry * f - az * ty + f1[1]
+        a2z = azbz * rz * f - az * tz + f1[2]
+        # corrector: q <- exp(h (eta + eta~) / 2) q, eta <- eta + h (a1 + a2) / 2
+        vx, vy, vz = hh * (ex + tx), hh * (ey + ty), hh * (ez + tz)
+        th = sqrt(vx * vx + vy * vy + vz * vz)
+        k = 0.5 - th * th / 48.0 if th < 1e-4 else sin(0.5 * th) / th
+        bx, by, bz_, bw = vx * k, vy * k, vz * k, cos(0.5 * th)
+        x, y, z, w = (
+            bw * x + bx * w + by * z - bz_ * y,
+            bw * y - bx * z + by * w + bz_ * x,
+            bw * z + bx * y - by * x + bz_ * w,
+            bw * w - bx * x - by * y - bz_ * z,
+        )
         nq = 1.0 / sqrt(x * x + y * y + z * z + w * w)
         x, y, z, w = x * nq, y * nq, z * nq, w * nq
         ex, ey, ez = ex + hh * (a1x + a2x), ey + hh * (a1y + a2y), ez + hh * (a1z + a2z)
-    return out, outE
+    out[:] = Q_
+    outE[:] = E_
+    outA[:] = A_
+    return out, outE, outA
 
 
 def _integrate_matrix(q0, qg, eta0, F, h, az, bz):
@@ -415,21 +440,85 @@ def _integrate_matrix(q0, qg, eta0, F, h, az, bz):
     eta = np.array(eta0, dtype=float)
     outR = np.empty((n, 3, 3))
     outE = np.empty((n, 3))
+    outA = np.empty((n, 3))
     eye3 = np.eye(3)
 
     def acc(R, eta, f):
         return az * (bz * np.array(so3_log_single(Rg @ R.T)) - eta) + f
 
     for i in range(n):
+        a1 = acc(R, eta, F[i])
         outR[i] = R
         outE[i] = eta
+        outA[i] = a1
         if i == n - 1:
             break
-        a1 = acc(R, eta, F[i])
         Rp = so3_exp_single(*(h * eta).tolist()) @ R
         et = eta + h * a1
         a2 = acc(Rp, et, F[i + 1])
         R = so3_exp_single(*(0.5 * h * (eta + et)).tolist()) @ R
         R = R @ (3.0 * eye3 - R.T @ R) * 0.5
         eta = eta + 0.5 * h * (a1 + a2)
-    return outR, outE
+    return outR, outE, outA
+
+
+def _hermite(Hs: float, s_out: np.ndarray, n_nodes: int):
+    """Interval index j, and Hermite weights (h00, h10 H, h01, h11 H) at ``s_out``."""
+    j = np.clip(np.floor(s_out / Hs + 1e-9).astype(int), 0, max(n_nodes - 2, 0))
+    u = s_out / Hs - j
+    u = np.where(np.abs(u) < 1e-9, 0.0, np.where(np.abs(u - 1) < 1e-9, 1.0, u))
+    u2, u3 = u * u, u * u * u
+    return j, u, (2 * u3 - 3 * u2 + 1, (u3 - 2 * u2 + u) * Hs, -2 * u3 + 3 * u2, (u3 - u2) * Hs)
+
+
+def _dense_eta(E, A, j, w):
+    h00, h10, h01, h11 = w
+    return (h00[:, None] * E[j] + h10[:, None] * A[j] + h01[:, None] * E[j + 1]
+            + h11[:, None] * A[j + 1])
+
+
+def _dexpinv(th: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """``dexp^-1_th(v)`` to third order: ``v - th x v / 2 + th x (th x v) / 12``."""
+    c = np.cross(th, v)
+    return v - 0.5 * c + np.cross(th, c) / 12.0
+
+
+def _dense_theta(log_step, E, j, u, w):
+    """Tangent-space offset from node j: cubic Hermite with theta(0) = 0, theta'(0) = eta_j,
+    theta(H) = log(q_{j+1} q_j^-1), theta'(H) = dexp^-1(eta_{j+1}) (error O(H^4))."""
+    _, h10, h01, h11 = w
+    th1 = log_step[j]
+    d1 = _dexpinv(th1, E[j + 1])
+    return h10[:, None] * E[j] + h01[:, None] * th1 + h11[:, None] * d1
+
+
+def _dense_quat(Qn, En, An, Hs, s_out):
+    """Quaternions and eta at ``s_out`` from the grid solution (exact at grid points)."""
+    if len(Qn) == 1:
+        return np.repeat(Qn, len(s_out), 0), np.repeat(En, len(s_out), 0)
+    log_step = quat_log(quat_mul(Qn[1:], quat_conj(Qn[:-1])))
+    j, u, w = _hermite(Hs, s_out, len(Qn))
+    th = _dense_theta(log_step, En, j, u, w)
+    Q = quat_mul(quat_exp(th), Qn[j])
+    Q /= np.linalg.norm(Q, axis=1, keepdims=True)
+    on0, on1 = u == 0.0, u == 1.0
+    Q[on0], Q[on1] = Qn[j[on0]], Qn[j[on1] + 1]
+    E = _dense_eta(En, An, j, w)
+    E[on0], E[on1] = En[j[on0]], En[j[on1] + 1]
+    return Q, E
+
+
+def _dense_matrix(Rn, En, An, Hs, s_out):
+    """Rotation matrices and eta at ``s_out`` (matrix form of :func:`_dense_quat`)."""
+    if len(Rn) == 1:
+        return np.repeat(Rn, len(s_out), 0), np.repeat(En, len(s_out), 0)
+    log_step = so3_log(Rn[1:] @ np.swapaxes(Rn[:-1], 1, 2))
+    j, u, w = _hermite(Hs, s_out, len(Rn))
+    th = _dense_theta(log_step, En, j, u, w)
+    R = so3_exp(th) @ Rn[j]
+    R = R @ (3.0 * np.eye(3) - np.swapaxes(R, 1, 2) @ R) * 0.5
+    on0, on1 = u == 0.0, u == 1.0
+    R[on0], R[on1] = Rn[j[on0]], Rn[j[on1] + 1]
+    E = _dense_eta(En, An, j, w)
+    E[on0], E[on1] = En[j[on0]], En[j[on1] + 1]
+    return R, E

@@ -107,8 +107,9 @@ def decode(msg: Any, start_time_ns: int = 0, where: str | None = None) -> Primit
             )
         if kind == "cartesian":
             p.update(
-                alpha_z=float(msg.alpha_z), beta_z=float(msg.beta_z), refine=int(msg.refine),
+                alpha_z=float(msg.alpha_z), beta_z=float(msg.beta_z),
                 orientation_method=str(msg.orientation_method),
+                refine=int(msg.refine),
                 orientation_weights=a(msg.orientation_weights, dtype=float).reshape(3, n),
                 q0=a(msg.q0, dtype=float).copy(), q_goal=a(msg.q_goal, dtype=float).copy(),
                 omega0=a(msg.omega0, dtype=float).copy(),

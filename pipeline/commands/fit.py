@@ -34,7 +34,7 @@ from pipeline.steps import run_step
               show_default=True, help="Orientation weights.")
 @click.option("--regularization", type=float, default=1e-10, show_default=True,
               help="Relative ridge parameter.")
-@click.option("--refine", type=int, default=2, show_default=True,
+@click.option("--refine", type=int, default=1, show_default=True,
               help="Orientation refinement passes against the demonstrated rotations.")
 @click.option("--segment", "segments", multiple=True, metavar="LABEL",
               help="Fit only this segment (repeatable; default: all).")

@@ -33,7 +33,7 @@ DEFAULTS: dict[str, Any] = {
     "method": "trajectory",  # position weights: "trajectory" | "ridge" | "lwr"
     "orientation_method": "ridge",  # "ridge" | "lwr"
     "regularization": 1e-10,
-    "refine": 2,  # orientation Gauss-Newton passes
+    "refine": 1,  # orientation Gauss-Newton passes
     "segments": [],  # labels to fit; empty: all
     "dofs": "auto",  # "auto" (all present) or a list / comma list of DOF_GROUPS
 }
@@ -201,8 +201,8 @@ def _fit_groups(part: Demonstration, t: np.ndarray, groups: list[str], kw: dict[
     pos, ori = "position" in groups, "orientation" in groups
     try:
         if pos and ori:
-            c = CartesianDMP(method=p["method"], orientation_method=p["orientation_method"], **kw)
-            c.orientation.refine = int(p["refine"])
+            c = CartesianDMP(method=p["method"], orientation_method=p["orientation_method"],
+                             refine=int(p["refine"]), **kw)
             c.fit(t, part.position, part.orientation)
             out.append(("pose", ["x", "y", "z"], c))
         elif pos:

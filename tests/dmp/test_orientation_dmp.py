@@ -46,7 +46,7 @@ def test_refinement_removes_the_derivative_bias(rotation):
     t, Q = rotation
     tc, Qc = t[::10], Q[::10]  # coarse samples: the derivative estimates are biased
     rms = []
-    for refine in (0, 2):
+    for refine in (0, 1):
         o = OrientationDMP(30, refine=refine).fit(tc, Qc)
         rms.append(np.sqrt(np.mean(angle_between(o.rollout(dt=0.002)[1], Q) ** 2)))
     assert rms[1] < 0.5 * rms[0]
@@ -72,16 +72,24 @@ def test_tau_keeps_the_path(rotation):
 
 
 def test_stays_on_so3_over_long_rollouts(rotation):
+    from dmp._orientation_dmp import H_MAX, _integrate_matrix, _integrate_quat
     t, Q = rotation
     o = OrientationDMP(20).fit(t, Q)
-    _, R = o.rollout(dt=o.duration / 20000, form="matrix")  # 20k steps
-    RtR = np.einsum("nji,njk->nik", R, R)
-    assert np.abs(RtR - np.eye(3)).max() < 1e-12
-    assert np.all(np.abs(np.linalg.det(R) - 1) < 1e-12)
-    _, Qq = o.rollout(dt=o.duration / 200000)  # 200k steps
-    Rq = matrix_from_quat(Qq[::50])
-    assert np.abs(np.abs(np.linalg.norm(Qq, axis=1)) - 1).max() < 1e-15
-    assert np.abs(np.einsum("nji,njk->nik", Rq, Rq) - np.eye(3)).max() < 1e-12
+    # 40 and 400 movement durations on the integration grid (the phase keeps decaying; the
+    # goal attractor keeps turning the frame back after a kick away from it)
+    for integrate, n in ((_integrate_matrix, 20_000), (_integrate_quat, 200_000)):
+        s = np.arange(n) * H_MAX
+        F = o._forcing(s, o.q0, o.goal)
+        F[::1000] += 50.0  # repeated kicks: the rotation never settles
+        R, _, _ = integrate(o.q0, o.goal, np.zeros(3), F, H_MAX, o.alpha_z, o.beta_z)
+        if R.ndim == 2:
+            assert np.abs(np.linalg.norm(R, axis=1) - 1).max() < 1e-15
+            R = matrix_from_quat(R[::50])
+        RtR = np.einsum("nji,njk->nik", R, R)
+        assert np.abs(RtR - np.eye(3)).max() < 1e-12
+        assert np.all(np.abs(np.linalg.det(R) - 1) < 1e-12)
+    _, Rd = o.rollout(dt=o.duration / 20000, form="matrix")  # dense output stays on SO(3) too
+    assert np.abs(np.einsum("nji,njk->nik", Rd, Rd) - np.eye(3)).max() < 1e-12
 
 
 def test_sign_flipped_quaternions_give_the_same_model(rotation):
