@@ -1,0 +1,323 @@
+"""The generalize step: a library of fit logs in, /lwr/model and one DMP per query out.
+
+Inputs: fit logs (``/dmp/model``), one per demonstration, and optionally the demonstration logs
+they were fitted from (ingest/mirror output, ``/demo/*``), paired by the sha256 in the fit's
+provenance -- needed when the task parameter is the tracked object (``object_start``,
+``object_end``: ``/demo/object/pose`` at the segment's first/last frame).  ``hand_end`` and
+``start`` are read from the DMPs themselves (demonstrated goal and start).  ``task_values`` (one
+list per fit log, in input order) replaces the task parameter by values from the config.
+
+For every segment label the fit logs share (or those in ``segments``), the pose (else position)
+primitives form a library; :class:`stages.generalize.Generalizer` maps the task parameter to the
+DMP parameters.  Queries: ``queries`` (task parameters; the start pose is then that of the
+library demonstration nearest in task space) and ``query_from`` (a demonstration log: the task
+parameter and the start pose at the first frame of each segment).  The first segment starts at
+the query's start, each further one where the previous rollout ended.
+
+Output topics: ``/lwr/model`` (``imitate_msgs/msg/LWR``, one per segment), and per query the
+DMPs (``/dmp/model``) and their rollout (``/dmp/rollout/pose``) -- the first query on these bare
+topics (so that a generalize log is consumed like a fit log), query k >= 1 under
+``/query_<k>/``.  With ``loo`` the library's leave-one-out errors of LWR and the baselines (each
+held-out demonstration against its own DMP reproduction) go into the provenance info ``loo``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pipeline.codecs.demo import read_demo
+from pipeline.codecs.dmp import MSGTYPE as DMP_MSGTYPE
+from pipeline.codecs.dmp import encode as encode_dmp
+from pipeline.codecs.dmp import read_models
+from pipeline.log import LogReader, LogWriter
+from pipeline.log._writer import seconds_to_ns
+from pipeline.messages import header, msgclass
+from pipeline.provenance import Provenance, sha256_file
+from stages.demonstration import Demonstration
+from stages.errors import InputError
+from stages.fit import Primitive
+from stages.generalize import METHODS, Demo, Generalizer, leave_one_out, task_parameter
+from stages.generalize._model import CRITERIA
+from stages.generalize._rollout import rollout
+from stages.generalize._task import parse_kinds, task_groups, task_position_slice
+
+STAGE = "generalize"
+DEFAULTS: dict[str, Any] = {
+    "segments": [],            # labels to generalize; empty: every label all fit logs share
+    "task": "object_start",    # task parameter kinds joined by "+" (stages/generalize/_task.py)
+    "task_values": [],         # one list of numbers per fit log (config); replaces "task"
+    "queries": [],             # task parameters of the queries, [[x, y, z], ...]
+    "query_from": "",          # a demonstration log: task parameter + start pose per segment
+    "method": "lwr",           # "lwr" | "nearest" | "mean" | "linear"
+    "criterion": "parameters",  # LOO criterion of the LWR (stages/generalize/_model.py)
+    "dt": 0.01,                # s, sample interval of the rollouts
+    "loo": True,               # leave-one-out errors of every method -> provenance info
+}
+FILE_PARAMS = ("query_from",)
+LWR_MSGTYPE = "imitate_msgs/msg/LWR"
+
+
+def check_params(p: dict[str, Any]) -> dict[str, Any]:
+    """Reject bad option values before any file is read (InputError naming the option)."""
+    if p["method"] not in METHODS:
+        raise InputError(None, f"method must be one of {', '.join(METHODS)}, not {p['method']!r}")
+    if p["criterion"] not in CRITERIA:
+        raise InputError(None, f"criterion must be one of {', '.join(CRITERIA)}")
+    if not p["task_values"]:
+        parse_kinds(p["task"])
+    if not (isinstance(p["dt"], int | float) and 0 < p["dt"] <= 1):
+        raise InputError(None, f"dt must be a number in (0, 1] s, not {p['dt']!r}")
+    for name in ("queries", "task_values"):
+        rows = p[name]
+        if not isinstance(rows, list) or not all(
+                isinstance(r, list) and r and all(isinstance(v, int | float) for v in r)
+                for r in rows):
+            raise InputError(None, f"{name} must be a list of lists of numbers")
+    if isinstance(p["segments"], str):
+        p["segments"] = [s for s in p["segments"].split(",") if s]
+    return p
+
+
+def _primitive(prims: list[Primitive], label: str) -> Primitive | None:
+    for group in ("pose", "position"):
+        for p in prims:
+            if p.label == label and p.group == group:
+                return p
+    return None
+
+
+def _read_inputs(inputs: list[Path]) -> tuple[list[tuple[str, list[Primitive], Any]], dict]:
+    fits, demos = [], {}
+    for path in inputs:
+        r = LogReader(path)
+        if "/dmp/model" in r.topics:
+            fits.append((str(path), read_models(r), r.provenance))
+        elif "/demo/pose" in r.topics or "/demo/joints" in r.topics:
+            demos[sha256_file(path)] = read_demo(r)
+        else:
+            raise InputError(str(path), "neither a fit log (/dmp/model) nor a demonstration log")
+    if len(fits) < 2:
+        raise InputError(None, f"generalize needs a library of >= 2 fit logs, got {len(fits)}")
+    return fits, demos
+
+
+def _labels(fits: list, wanted: list[str]) -> list[str]:
+    common = [p.label for p in fits[0][1] if p.group in ("pose", "position")]
+    common = list(dict.fromkeys(common))
+    for name, prims, _ in fits[1:]:
+        have = {p.label for p in prims if p.group in ("pose", "position")}
+        for label in wanted:
+            if label not in have:
+                raise InputError(name, f"no pose primitive for segment {label!r}")
+        common = [c for c in common if c in have]
+    if wanted:
+        return list(wanted)
+    if not common:
+        raise InputError(None, "the fit logs share no segment label")
+    return common
+
+
+def _task(p: dict[str, Any], prim: Primitive, demo: Demonstration | None, fit_name: str,
+          i: int) -> np.ndarray:
+    if p["task_values"]:
+        return np.asarray(p["task_values"][i], dtype=float)
+    params = prim.model.get_params()
+    parts = []
+    for kind in parse_kinds(p["task"]):
+        if kind == "hand_end":
+            parts.append(np.asarray(params["goal"], float)[:3])
+        elif kind == "start":
+            parts.append(np.asarray(params["y0"], float)[:3])
+        else:
+            if demo is None:
+                raise InputError(fit_name, f"task {kind!r} needs the tracked object: give the "
+                                 "demonstration log it was fitted from as an input too, or "
+                                 "task_values")
+            a = prim.segment_start
+            seg = demo.slice(a, a + float(params["duration"]))
+            parts.append(task_parameter(seg, kind))
+    return np.concatenate(parts)
+
+
+def _start(prim_params: dict[str, Any]) -> dict[str, Any]:
+    s = {"y0": np.asarray(prim_params["y0"], float).copy()}
+    if "q0" in prim_params:
+        s["q0"] = np.asarray(prim_params["q0"], float).copy()
+    return s
+
+
+def _lwr_msg(g: Generalizer, label: str, group: str, p: dict[str, Any], sources: list[str],
+             frame: str) -> Any:
+    X = g.X_
+    lay = g.layout_
+    pr = g.predictor_
+    f = np.ascontiguousarray
+    P = pr.P_
+    lw = getattr(pr, "lwr_", None)
+    lp = lw.get_params() if lw is not None else None
+    nan = np.array([np.nan])
+    return msgclass(LWR_MSGTYPE)(
+        header=header(0, frame), segment=label, group=group, method=g.method,
+        task="config" if p["task_values"] else p["task"], sources=sources,
+        n_demos=X.shape[0], n_task=X.shape[1], task_parameters=f(X.reshape(-1)),
+        predicted=[e[0] for e in lay.entries],
+        predicted_columns=np.array([e[3] - e[2] for e in lay.entries], dtype=np.uint32),
+        goal_relative_to_task=lay.goal_key or "", values=f(P.reshape(-1)),
+        metric=f((lp["metric"] if lp else pr.metric_).reshape(-1)),
+        base_metric=f((lp["base_metric"] if lp else pr.metric_).reshape(-1)),
+        bandwidth=float(lp["bandwidth"]) if lp else float("nan"),
+        regularization=float(lp["regularization"]) if lp else float("nan"),
+        penalty=f(lp["penalty"]) if lp else nan, input_scale=f(X.std(axis=0)),
+        output_scale=f(P.std(axis=0)), loo_error=float(lp["loo_error"]) if lp else float("nan"),
+        criterion=g.criterion,
+    )
+
+
+def _loo(g_args: dict[str, Any], X: np.ndarray, params: list[dict], dt: float) -> dict:
+    demos = []
+    for x, q in zip(X, params, strict=True):
+        t, P, _ = rollout(q, dt)
+        demos.append(Demo(task=x, params=q, start=_start(q), t=t, position=P))
+    r = leave_one_out(demos, dt=dt, **g_args)
+    return {m: {"path_error_m": float(e[:, 0].mean()), "goal_error_m": float(e[:, 1].mean()),
+                "duration_error_s": float(e[:, 2].mean())} for m, e in r.items()}
+
+
+def run(inputs: list[Path], output: Path, params: dict[str, Any], provenance: Provenance) -> str:
+    """Generalize the library of fit logs ``inputs`` to the queries; returns the summary line."""
+    p = params
+    fits, demos = _read_inputs(inputs)
+    if p["task_values"] and len(p["task_values"]) != len(fits):
+        raise InputError(None, f"task_values has {len(p['task_values'])} rows for {len(fits)} "
+                               "fit logs")
+    labels = _labels(fits, list(p["segments"]))
+    qdemo = read_demo(LogReader(p["query_from"])) if p["query_from"] else None
+    if not p["queries"] and qdemo is None:
+        raise InputError(None, "no query: give --query X,Y,Z or --query-from RECORDING.mcap")
+    if qdemo is not None and p["task_values"] and not p["queries"]:
+        raise InputError(p["query_from"], "task_values come from the config: a recording "
+                         "cannot give the task parameter of a query (use --query)")
+    tslice = None if p["task_values"] else task_position_slice(p["task"])
+    groups = None if p["task_values"] else task_groups(p["task"])
+    g_args = {"task_slice": tslice, "criterion": p["criterion"], "groups": groups}
+    models, lwr_msgs, loo_all, first = {}, [], {}, {}
+    sources = [Path(n).name for n, _, _ in fits]
+    for label in labels:
+        prims, X = [], []
+        for i, (name, ps, prov) in enumerate(fits):
+            prim = _primitive(ps, label)
+            if prim is None:
+                raise InputError(name, f"no pose primitive for segment {label!r}")
+            demo = demos.get(prov.inputs[0]["sha256"]) if prov and prov.inputs else None
+            prims.append(prim)
+            X.append(_task(p, prim, demo, name, i))
+        X = np.array(X)
+        lib = [q.model.get_params() for q in prims]
+        try:
+            g = Generalizer(method=p["method"], **g_args).fit(X, lib)
+        except ValueError as exc:
+            raise InputError(None, f"segment {label!r}: {exc}") from None
+        models[label] = (g, prims, X, lib)
+        lwr_msgs.append(_lwr_msg(g, label, prims[0].group, p, sources, prims[0].frame_id))
+        if p["loo"] and len(lib) >= 3:
+            loo_all[label] = _loo(g_args, X, lib, p["dt"])
+        first[label] = prims[0]
+    queries = _queries(p, qdemo, labels, models)
+    with LogWriter(output, provenance) as log:
+        for m in lwr_msgs:
+            log.write("/lwr/model", LWR_MSGTYPE, m, 0)
+        for k, (xs, start, t0_ns) in enumerate(queries):
+            _write_query(log, "" if k == 0 else f"/query_{k}", labels, models, xs, start, t0_ns,
+                         p["dt"])
+        info: dict[str, Any] = {"segments": labels, "n_demos": len(fits),
+                                "queries": len(queries)}
+        for label, (g, *_rest) in models.items():
+            lw = getattr(g.predictor_, "lwr_", None)
+            if lw is not None:
+                h = lw.bandwidth_  # JSON has no inf: "inf" = global linear
+                info[f"bandwidth.{label}"] = h if np.isfinite(h) else "inf"
+                info[f"regularization.{label}"] = lw.regularization_
+        log.add_info(generalize=info)
+        if loo_all:
+            log.add_info(loo=_mean_loo(loo_all), loo_by_segment=loo_all)
+    best = ""
+    if loo_all:
+        mean = _mean_loo(loo_all)
+        best = " | LOO path error " + ", ".join(
+            f"{m} {v['path_error_m'] * 1e3:.1f} mm" for m, v in mean.items())
+    return (f"generalize: {len(fits)} demonstrations x {len(labels)} segment(s) "
+            f"({', '.join(labels)}), {p['method']}, {len(queries)} quer"
+            f"{'y' if len(queries) == 1 else 'ies'}{best} -> {output}")
+
+
+def _mean_loo(loo_all: dict[str, dict]) -> dict[str, dict[str, float]]:
+    methods = next(iter(loo_all.values())).keys()
+    return {m: {k: float(np.mean([v[m][k] for v in loo_all.values()]))
+                for k in ("path_error_m", "goal_error_m", "duration_error_s")} for m in methods}
+
+
+def _queries(p: dict[str, Any], qdemo: Demonstration | None, labels: list[str],
+             models: dict) -> list[tuple[dict[str, np.ndarray], dict | None, int]]:
+    out = []
+    d = next(iter(models.values()))[2].shape[1]
+    for q in p["queries"]:
+        x = np.asarray(q, dtype=float)
+        if x.size != d:
+            raise InputError(None, f"query {q}: {x.size} values, the task parameter has {d}")
+        out.append(({lab: x for lab in labels}, None, 0))
+    if qdemo is not None:
+        xs, start, t0 = {}, None, int(qdemo.start_time_ns)
+        for i, lab in enumerate(labels):
+            if qdemo.segments:
+                try:
+                    seg = qdemo.segment(lab)
+                except KeyError:
+                    raise InputError(p["query_from"], f"no segment {lab!r} (has "
+                                     f"{', '.join(s.label for s in qdemo.segments)})") from None
+            else:
+                seg = qdemo
+            xs[lab] = task_parameter(seg, p["task"])
+            if i == 0:
+                if seg.position is None:
+                    raise InputError(p["query_from"], "no hand pose for the start")
+                start = {"y0": seg.position[0].copy(), "q0": seg.orientation[0].copy()}
+                t0 = int(qdemo.start_time_ns) + round(float(seg.t[0]) * 1e9)
+        out.append((xs, start, t0))
+    return out
+
+
+def _write_query(log: LogWriter, ns: str, labels: list[str], models: dict,
+                 xs: dict[str, np.ndarray], start: dict | None, t0_ns: int, dt: float) -> None:
+    t_offset = 0.0
+    P_all, Q_all, T_all = [], [], []
+    frame = ""
+    for index, lab in enumerate(labels):
+        g, prims, X, lib = models[lab]
+        x = xs[lab]
+        if start is None:  # the library demonstration nearest in task space
+            w = g.predictor_.inv_scale_
+            k = int(np.argmin((((X - x) * w) ** 2).sum(axis=1)))
+            start = _start(lib[k])
+        st = {k: v for k, v in start.items() if k in lib[0]}
+        pred = g.predict(x, start=st)
+        model = type(prims[0].model).from_params(pred)
+        prim = Primitive(label=lab, index=index, group=prims[0].group,
+                         dof_names=list(prims[0].dof_names), model=model,
+                         segment_start=t_offset, frame_id=prims[0].frame_id)
+        msg = encode_dmp(prim, t0_ns)
+        log.write(f"{ns}/dmp/model", DMP_MSGTYPE, msg, t0_ns + round(t_offset * 1e9))
+        t, P, Q = rollout(pred, dt)
+        if Q is None:
+            Q = np.tile([0.0, 0.0, 0.0, 1.0], (len(t), 1))
+        keep = slice(1, None) if T_all else slice(None)  # junction sample once
+        T_all.append(t[keep] + t_offset)
+        P_all.append(P[keep])
+        Q_all.append(Q[keep])
+        t_offset += float(t[-1])
+        start = {"y0": P[-1].copy(), "q0": Q[-1].copy()}
+        frame = prims[0].frame_id
+    log.write_poses(f"{ns}/dmp/rollout/pose", seconds_to_ns(np.concatenate(T_all), t0_ns),
+                    np.vstack(P_all), np.vstack(Q_all), frame)

@@ -1,0 +1,135 @@
+"""imitate generalize on real vmci_pnp logs (ingest -> fit -> generalize): topics, losslessness,
+the query's start, determinism, errors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from dmp._lwr import LWR
+from pipeline.cli import main
+from pipeline.codecs.demo import read_demo
+from pipeline.codecs.dmp import read_models
+from pipeline.log import LogReader
+from pipeline.steps import run_step
+
+RUNS = ("subject1_run1", "subject1_run4", "subject1_run7", "subject2_run1", "subject2_run4")
+QUERY = "subject2_run6"
+
+
+@pytest.fixture(scope="module")
+def logs(data_dir, tmp_path_factory):
+    """Ingest and fit logs of a few vmci runs (approach_forward, move_obj_table)."""
+    d = tmp_path_factory.mktemp("vmci")
+    out = {}
+    for run in (*RUNS, QUERY):
+        demo = d / f"{run}.demo.mcap"
+        run_step("ingest", [data_dir / "vmci_pnp" / f"{run}.tsv"], demo,
+                 {"body": "Hand", "object": "Box back,Box left"})
+        fit = d / f"{run}.fit.mcap"
+        run_step("fit", [demo], fit, {"segments": ["approach_forward", "move_obj_table"],
+                                      "dofs": "position,orientation"})
+        out[run] = (demo, fit)
+    return out
+
+
+def library_inputs(logs):
+    return [p for run in RUNS for p in logs[run]]
+
+
+@pytest.fixture(scope="module")
+def generalized(logs, tmp_path_factory):
+    out = tmp_path_factory.mktemp("gen") / "gen.mcap"
+    line = run_step("generalize", library_inputs(logs), out,
+                    {"query_from": str(logs[QUERY][0]), "queries": [[0.5, -0.77, 0.19]]})
+    return out, line
+
+
+def test_topics_and_summary(generalized):
+    out, line = generalized
+    assert line.startswith("generalize: 5 demonstrations x 2 segment(s)")
+    r = LogReader(out)
+    assert r.topics["/lwr/model"].count == 2
+    for ns in ("", "/query_1"):
+        assert r.topics[f"{ns}/dmp/model"].count == 2
+        assert f"{ns}/dmp/rollout/pose" in r.topics
+    loo = r.provenance.info["loo"]
+    assert set(loo) == {"lwr", "nearest", "mean", "linear"}
+
+
+def test_lwr_model_message_is_lossless(generalized, logs):
+    out, _ = generalized
+    msg = next(m.msg for m in LogReader(out).messages(topics=["/lwr/model"]))
+    n, d = int(msg.n_demos), int(msg.n_task)
+    assert msg.segment == "approach_forward" and n == 5 and d == 3
+    X = np.asarray(msg.task_parameters).reshape(n, d)
+    Y = np.asarray(msg.values).reshape(n, -1)
+    assert Y.shape[1] == int(np.sum(msg.predicted_columns))
+    m = LWR.from_params({
+        "X": X, "Y": Y, "metric": msg.metric, "base_metric": msg.base_metric,
+        "bandwidth": msg.bandwidth, "regularization": msg.regularization,
+        "input_scale": msg.input_scale, "penalty": msg.penalty,
+        "output_scale": msg.output_scale, "loo_error": msg.loo_error})
+    # the box of each demonstration (object at the segment's first frame) is the task parameter
+    box0 = read_demo(LogReader(logs[RUNS[0]][0])).segment("approach_forward").object_position[0]
+    np.testing.assert_allclose(X[0], box0, atol=1e-12)
+    # the message alone predicts the weights of the DMP written for the --query
+    names, cols = list(msg.predicted), np.asarray(msg.predicted_columns, dtype=int)
+    a = int(cols[: names.index("weights")].sum())
+    pred = m.predict(np.array([0.5, -0.77, 0.19]))[a: a + cols[names.index("weights")]]
+    prim = next(p for p in read_models(LogReader(out)) if p.label == "approach_forward")
+    np.testing.assert_allclose(prim.model.get_params()["weights"].reshape(-1), pred,
+                               rtol=1e-12, atol=1e-12 * np.abs(pred).max())
+    assert msg.goal_relative_to_task == "goal"
+
+
+def test_query_from_recording_starts_at_its_first_frame(generalized, logs):
+    out, _ = generalized
+    r = LogReader(out)
+    seg = read_demo(LogReader(logs[QUERY][0])).segment("approach_forward")
+    ps = r.poses("/query_1/dmp/rollout/pose")
+    np.testing.assert_allclose(ps.position[0], seg.position[0], atol=1e-9)
+    q = ps.orientation[0]
+    assert abs(abs(q @ seg.orientation[0]) - 1) < 1e-9
+    # the DMPs written are the ones rolled out
+    prims = read_models(LogReader(out))
+    first = next(p for p in prims if p.label == "approach_forward")
+    _t, P, _ = first.model.rollout(dt=0.01)
+    ps0 = r.poses("/dmp/rollout/pose")
+    np.testing.assert_allclose(ps0.position[: len(P)], P, atol=1e-12)
+
+
+def test_deterministic(generalized, logs, tmp_path):
+    out, _ = generalized
+    again = tmp_path / "again.mcap"
+    run_step("generalize", library_inputs(logs), again,
+             {"query_from": str(logs[QUERY][0]), "queries": [[0.5, -0.77, 0.19]]})
+    assert again.read_bytes() == out.read_bytes()
+
+
+def test_cli_and_errors(logs, tmp_path, capsys):
+    def imitate(*args):
+        capsys.readouterr()
+        try:
+            main(list(args))
+            code = 0
+        except SystemExit as exc:
+            code = int(exc.code or 0)
+        return code, capsys.readouterr()
+
+    fits = [str(logs[r][1]) for r in RUNS]
+    out = tmp_path / "o.mcap"
+    code, io = imitate("generalize", *fits, "-o", str(out), "--query", "0.5,-0.77,0.19",
+                       "--task", "hand_end", "--no-loo")
+    assert code == 0 and io.out.startswith("generalize: 5 demonstrations")
+    for args, msg in (
+        ((*fits, "--query", "0.5,-0.77,0.19"), "needs the tracked object"),
+        ((fits[0], "--query", "0.5,-0.77,0.19", "--task", "hand_end"), ">= 2 fit logs"),
+        ((*fits, "--task", "hand_end"), "no query"),
+        ((*fits, "--query", "0.5,-0.77", "--task", "hand_end"), "2 values"),
+        ((*fits, "--query", "1,2,3", "--task", "cup"), "expected one of"),
+    ):
+        bad = tmp_path / "bad.mcap"
+        code, io = imitate("generalize", *args, "-o", str(bad))
+        assert code == 2 and msg in io.err, (args, io.err)
+        assert len(io.err.strip().splitlines()) == 1 and not bad.exists()
