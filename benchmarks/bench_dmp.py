@@ -17,9 +17,15 @@ ratios. Reproduction error: RMSE against the demonstration at its own sample tim
 
 from __future__ import annotations
 
+import os
+
+# One BLAS thread unless the caller says otherwise: on 2 shared cores OpenBLAS's spinning
+# worker threads make the small LAPACK calls of a single fit 10-40x slower (measured), for
+# every library alike. Set OPENBLAS_NUM_THREADS to override.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
 import cProfile
 import io
-import os
 import pstats
 import sys
 import time
@@ -282,7 +288,8 @@ def profile_pose_rollout():
 def main():
     import numpy
     import scipy
-    print(f"numpy {numpy.__version__}, scipy {scipy.__version__}, {os.cpu_count()} CPUs")
+    print(f"numpy {numpy.__version__}, scipy {scipy.__version__}, {os.cpu_count()} CPUs, "
+          f"OPENBLAS_NUM_THREADS={os.environ['OPENBLAS_NUM_THREADS']}")
     case_joints()
     case_pose()
     profile_pose_rollout()

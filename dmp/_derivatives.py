@@ -9,12 +9,15 @@ noise is about ``sigma / (window dt)^k`` (a wider window trades bias for noise).
 window is shifted inward (same size), so the ends are estimated from one-sided data.
 
 Everything is vectorized: all windows are solved at once as a batch of small normal equations
-(time offsets scaled to [-1, 1] first, so they stay well conditioned).
+(time offsets scaled to [-1, 1] first, so they stay well conditioned); for uniform samples and an
+odd window the identical estimator runs as a Savitzky-Golay filter
+(:func:`scipy.signal.savgol_filter`, ``mode="interp"``).
 """
 
 from __future__ import annotations
 
 import numpy as np
+from scipy.signal import savgol_filter
 
 
 def local_polynomial(
@@ -53,6 +56,14 @@ def local_polynomial(
     order = int(min(order, window - 1))
     if order < n_derivatives:
         raise ValueError(f"order {order} too low for {n_derivatives} derivatives (window {window})")
+    if window % 2 == 1 and is_uniform(t):
+        # uniform samples: the same estimator is a fixed filter (Savitzky-Golay; at the ends
+        # scipy's mode="interp" fits the same inward-shifted window)
+        delta = (t[-1] - t[0]) / (n - 1)
+        return [
+            savgol_filter(Y, window, order, deriv=k, delta=delta, axis=0, mode="interp")
+            for k in range(n_derivatives + 1)
+        ]
     half = window // 2
     start = np.clip(np.arange(n) - half, 0, n - window)
     idx = start[:, None] + np.arange(window)  # (T, W)

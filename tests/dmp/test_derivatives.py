@@ -34,3 +34,17 @@ def test_bad_input():
         derivatives(np.array([0.0, 1.0, 1.0]), np.zeros((3, 1)))
     with pytest.raises(ValueError):
         derivatives(np.arange(3.0), np.zeros((4, 1)))
+
+
+def test_uniform_fast_path_is_the_same_estimator():
+    rng = np.random.default_rng(2)
+    t = np.arange(100) * 0.01
+    Y = np.sin(3 * t)[:, None] + 0.01 * rng.standard_normal((100, 2))
+    fast = derivatives(t, Y, window=9, order=3)
+    t_nu = t.copy()
+    t_nu[50] += 1e-7  # not uniform: the general path
+    slow = derivatives(t_nu, Y, window=9, order=3)
+    for a, b, tol in zip(fast, slow, (1e-6, 1e-3, 0.1), strict=True):
+        np.testing.assert_allclose(a, b, atol=tol)
+    exact = derivatives(t, t[:, None] ** 3, window=7, order=3)
+    np.testing.assert_allclose(exact[2][:, 0], 6 * t, atol=1e-9)
