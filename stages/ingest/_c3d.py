@@ -25,6 +25,62 @@ def sniff_c3d(head: bytes) -> bool:
     return len(head) >= 512 and head[1] == 0x50 and 1 <= head[0] <= 127
 
 
+def _check_structure(path: str | os.PathLike[str], data: bytes) -> None:
+    """Check the header and the parameter record chain before ezc3d reads the file.
+
+    ezc3d does not bound its reads by the file size: a truncated file or a parameter record
+    pointing backwards can make it loop. The C3D layout (C3D User Guide, c3d.org, ch. 2-3):
+    byte 1 the parameter block number, byte 2 the key 0x50; header words 2 (points), 3 (analog
+    samples per frame), 4-5 (first/last frame), 7-8 (scale: float < 0 means float data), 9 (data
+    start block); the parameter section starts with a 4-byte header whose byte 3 is the number of
+    parameter blocks and byte 4 the processor (84 Intel, 85 DEC, 86 MIPS = big-endian); then
+    records ``[name length (int8), id (int8), name, offset to next (int16), ...]`` until an
+    offset of 0.
+    """
+    if len(data) < 512:
+        raise InputError(path, f"truncated C3D file: {len(data)} bytes, less than one header block")
+    pblock = data[0]
+    pstart = (pblock - 1) * 512
+    if len(data) < pstart + 4:
+        raise InputError(path, "truncated C3D file: no parameter section")
+    n_blocks, proc = data[pstart + 2], data[pstart + 3]
+    if proc not in (84, 85, 86):
+        raise InputError(path, f"C3D parameter section: unknown processor type {proc}")
+    e = ">" if proc == 86 else "<"
+    pend = pstart + 512 * n_blocks
+    if n_blocks == 0 or len(data) < pend:
+        raise InputError(path, f"truncated C3D file: the parameter section needs {pend} bytes, "
+                         f"the file has {len(data)}")
+    pos = pstart + 4
+    for _ in range(100_000):
+        if pos + 2 > pend:
+            break
+        n = abs(int.from_bytes(data[pos : pos + 1], "little", signed=True))
+        if n == 0:
+            break
+        at = pos + 2 + n
+        if at + 2 > pend:
+            raise InputError(path, "corrupt C3D parameter section (record runs past its end)")
+        off = int.from_bytes(data[at : at + 2], "big" if e == ">" else "little", signed=True)
+        if off == 0:
+            break
+        nxt = at + off
+        if nxt <= pos or nxt > pend:
+            raise InputError(path, "corrupt C3D parameter section (bad record link)")
+        pos = nxt
+    words = np.frombuffer(data[:24], dtype=e + "u2")
+    n_points, n_analog, first, last = (int(w) for w in words[1:5])
+    scale = float(np.frombuffer(data[12:16], dtype=e + "f4")[0]) if proc != 85 else -1.0
+    start_block = int(words[8])
+    if last < first:
+        raise InputError(path, f"C3D header: last frame {last} before first frame {first}")
+    width = 4 if scale < 0 else 2
+    need = (start_block - 1) * 512 + (last - first + 1) * (4 * n_points + n_analog) * width
+    if start_block < 2 or len(data) < need:
+        raise InputError(path, f"truncated C3D file: the header implies {need} bytes, the file "
+                         f"has {len(data)}")
+
+
 def _value(group: dict, key: str) -> object:
     entry = group.get(key)
     return None if entry is None else entry.get("value")
@@ -39,17 +95,19 @@ def read_c3d(path: str | os.PathLike[str]) -> MarkerRecording:
         Not a C3D file, ezc3d cannot parse it, no points, bad rate or unit.
     """
     try:
-        head = open(path, "rb").read(512)
+        with open(path, "rb") as f:
+            data = f.read()
     except FileNotFoundError:
         raise InputError(path, "no such file") from None
     except IsADirectoryError:
         raise InputError(path, "is a directory, not a file") from None
     except OSError as e:
         raise InputError(path, f"cannot read: {e.strerror}") from None
-    if not head:
+    if not data:
         raise InputError(path, "empty file")
-    if not sniff_c3d(head):
+    if not sniff_c3d(data[:512]):
         raise InputError(path, "not a C3D file (no 0x50 key in the first block)")
+    _check_structure(path, data)
     import ezc3d
 
     try:
@@ -81,7 +139,7 @@ def read_c3d(path: str | os.PathLike[str]) -> MarkerRecording:
         raise InputError(path, f"POINT:RATE must be positive, got {rate}")
     units, source = None, "header"
     if units_v:
-        u = str(list(units_v)[0]).strip().lower()
+        u = str(next(iter(units_v))).strip().lower()
         if u not in _UNITS:
             raise InputError(path, f"POINT:UNITS {u!r} is not a length unit (mm, cm, m)")
         units = _UNITS[u]

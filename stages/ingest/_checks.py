@@ -63,7 +63,9 @@ def parse_table(
         n = line.count(sep) + 1
         if n != n_fields and not (n == n_fields + 1 and line.endswith(sep)):
             what = "truncated row" if n < n_fields else "too many fields"
-            raise InputError(path, f"line {first_line + k}: {what} ({n} fields, expected {n_fields})")
+            raise InputError(
+                path, f"line {first_line + k}: {what} ({n} fields, expected {n_fields})"
+            )
     text = "\n".join(lines)
     opts = dict(
         sep=sep,

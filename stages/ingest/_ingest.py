@@ -67,7 +67,8 @@ def _params(params: dict[str, Any] | None, kwargs: dict[str, Any]) -> dict[str, 
     if p["gap_fill"] not in ("cubic", "linear"):
         raise InputError(None, f"gap_fill must be 'cubic' or 'linear', not {p['gap_fill']!r}")
     for k in ("max_gap", "trim_threshold"):
-        if not (isinstance(p[k], int | float) and 0 <= p[k] < (1 if k == "trim_threshold" else 1e9)):
+        top = 1 if k == "trim_threshold" else 1e9
+        if not (isinstance(p[k], int | float) and 0 <= p[k] < top):
             raise InputError(None, f"{k} must be a number >= 0{' and < 1' * (k != 'max_gap')}, "
                              f"not {p[k]!r}")
     return p

@@ -50,7 +50,9 @@ def _marker(path: str, rec: MarkerRecording, name: str, scale: float) -> np.ndar
     return x
 
 
-def _hand_names(path: str, rec: MarkerRecording, p: dict, info: dict) -> tuple[list[str], str | None]:
+def _hand_names(
+    path: str, rec: MarkerRecording, p: dict, info: dict
+) -> tuple[list[str], str | None]:
     names = list(rec.markers)
     if p["markers"]:
         chosen = _select.require(path, _select.parse_list(p["markers"]), names, "marker")
@@ -97,10 +99,10 @@ def _cut_edges_and_gaps(
             dur = _gaps.gap_duration(t, g)
             if dur > max_gap + 1e-9:
                 if long_gaps == "error":
-                    raise InputError(path, f"{name!r}: gap of {g.length} frames ({dur:.3g} s) at "
-                                     f"frames {frames[g.start]}-{frames[g.stop - 1]} is longer than "
-                                     f"max_gap {max_gap:g} s (raise max_gap, or set long_gaps=cut "
-                                     "to cut that range)")
+                    raise InputError(
+                        path, f"{name!r}: gap of {g.length} frames ({dur:.3g} s) at frames "
+                        f"{frames[g.start]}-{frames[g.stop - 1]} is longer than max_gap "
+                        f"{max_gap:g} s (raise max_gap, or set long_gaps=cut to cut that range)")
                 keep[g.start : g.stop] = False
                 cuts.append({"channel": name, "frames": [int(frames[g.start]),
                                                          int(frames[g.stop - 1])]})
@@ -191,7 +193,8 @@ def prepare_channels(
             if len(pair) != 2:
                 raise InputError(path, f"aperture needs two markers, got {len(pair)}")
         elif ap == "auto":
-            side = prefix[0] if prefix and prefix[:1] in ("R", "L") and prefix[1:2].isupper() else None
+            sided = prefix and prefix[:1] in ("R", "L") and prefix[1:2].isupper()
+            side = prefix[0] if sided else None
             pair = _select.aperture_pair(names, side)
             if pair and not all(np.isfinite(rec.markers[m]).all(axis=1).any() for m in pair):
                 pair = None

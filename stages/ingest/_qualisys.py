@@ -105,8 +105,8 @@ def read_qualisys(path: str | os.PathLike[str]) -> MarkerRecording:
             bad = next((k for k, (g, e) in enumerate(zip(got, expect, strict=False)) if g != e),
                        min(len(got), len(expect)))
             raise InputError(path, f"line {i + 1}: column {lead + bad + 1} should be "
-                             f"{(expect + ['nothing'])[bad]!r} (from MARKER_NAMES), got "
-                             f"{(got + ['nothing'])[bad]!r}")
+                             f"{([*expect, 'nothing'])[bad]!r} (from MARKER_NAMES), got "
+                             f"{([*got, 'nothing'])[bad]!r}")
         first = i + 1
     else:
         lead = 0

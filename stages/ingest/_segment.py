@@ -12,6 +12,7 @@ least ``min_duration`` apart.
 
 from __future__ import annotations
 
+import itertools
 import json
 import os
 
@@ -104,7 +105,7 @@ def segments_from_speed(
     cuts = [0] + [int(m) for m in minima if t[m] - t[0] >= min_duration
                   and t[-1] - t[m] >= min_duration] + [len(t) - 1]
     return [Segment(f"movement_{k + 1}", float(t[a]), float(t[b]))
-            for k, (a, b) in enumerate(zip(cuts[:-1], cuts[1:], strict=True))]
+            for k, (a, b) in enumerate(itertools.pairwise(cuts))]
 
 
 def clip_segments(segments: list[Segment], start: float, end: float) -> tuple[list[Segment], int]:

@@ -3,8 +3,8 @@
 Layout (OpenSim documentation, "Marker (.trc) Files"), tab-separated::
 
     PathFileType  4  (X/Y/Z)  name.trc
-    DataRate  CameraRate  NumFrames  NumMarkers  Units  OrigDataRate  OrigDataStartFrame  OrigNumFrames
-    100.00    100.00      580        51          mm     100.00        1                   580
+    DataRate  CameraRate  NumFrames  NumMarkers  Units  OrigDataRate  OrigDataStartFrame  ...
+    100.00    100.00      580        51          mm     100.00        1                   ...
     Frame#  Time  M1  <tab>  <tab>  M2 ...
                   X1  Y1  Z1  X2 ...
     (an optional blank line)
@@ -64,7 +64,8 @@ def read_trc(path: str | os.PathLike[str]) -> MarkerRecording:
         declared = int(float(meta["NumFrames"]))
         n_markers = int(float(meta["NumMarkers"]))
     except ValueError:
-        raise InputError(path, "line 3: DataRate, NumFrames or NumMarkers is not a number") from None
+        msg = "line 3: DataRate, NumFrames or NumMarkers is not a number"
+        raise InputError(path, msg) from None
     if not np.isfinite(rate) or rate <= 0:
         raise InputError(path, f"line 3: DataRate must be positive, got {meta['DataRate']!r}")
     unit = meta["Units"].lower()

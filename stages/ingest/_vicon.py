@@ -71,7 +71,8 @@ def read_vicon(path: str | os.PathLike[str]) -> MarkerRecording:
         raise InputError(path, f"line {ln + 1}: expected the frame rate, got {rate_line[:30]!r}")\
             from None
     if not np.isfinite(rate) or rate <= 0:
-        raise InputError(path, f"line {ln + 1}: frame rate must be positive, got {rate_line[:30]!r}")
+        raise InputError(path, f"line {ln + 1}: frame rate must be positive, got "
+                         f"{rate_line[:30]!r}")
     cols = [c.strip() for c in cols_line.split(",")]
     if len(cols) < 2 or cols[0].lower() != "frame" or cols[1].lower() != "sub frame":
         raise InputError(path, f"line {ln + 3}: expected 'Frame,Sub Frame,X,Y,Z,...', got "

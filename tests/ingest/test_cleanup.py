@@ -126,7 +126,7 @@ def test_long_gap_error_names_marker_and_frames_or_cut():
 
 
 def test_resampling_to_other_rate():
-    rec, p = _synthetic()
+    rec, _p = _synthetic()
     d = ingest(rec, body="H", rate=50.0, trim_threshold=0, segments="none")
     np.testing.assert_allclose(np.diff(d.t), 0.02, atol=1e-12)
     assert d.info["time_base"]["resampled"]

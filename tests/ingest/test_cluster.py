@@ -1,4 +1,4 @@
-"""Kabsch cluster fit: exact on noise-free rigid motion, robust to a hidden marker, ~1 mm on UE ADL."""
+"""Kabsch cluster fit: exact on rigid motion, robust to a hidden marker, ~1 mm on UE ADL."""
 
 from __future__ import annotations
 
@@ -34,7 +34,7 @@ def test_no_reflection_for_mirrored_data():
 
 
 def test_reference_frame_and_hidden_marker():
-    R, p, X = _motion()
+    _R, _p, X = _motion()
     ref = reference_shape(X)
     # cluster frame: origin at the centroid, x towards marker 0, z the normal of markers 0-2
     # made orthogonal to x (so the normal lies in the x-z plane, with positive z)

@@ -59,7 +59,7 @@ def test_hand_embodiment_gap_counts(data_dir):
 def test_header_row_found_by_content(data_dir, tmp_path):
     src = (data_dir / "vmci_pnp" / "subject2_run1.tsv").read_text().splitlines()
     # an extra header key moves the Frame row down one line
-    moved = src[:3] + ["EVENT\tstart\t1\t0.0"] + src[3:]
+    moved = [*src[:3], "EVENT\tstart\t1\t0.0", *src[3:]]
     p = tmp_path / "moved.tsv"
     p.write_text("\n".join(moved) + "\n")
     a, b = read_qualisys(p), read_qualisys(data_dir / "vmci_pnp" / "subject2_run1.tsv")
