@@ -28,6 +28,7 @@ from typing import Any
 
 import numpy as np
 
+from dmp import CartesianDMP, OrientationDMP
 from pipeline.codecs.demo import read_demo
 from pipeline.codecs.dmp import MSGTYPE as DMP_MSGTYPE
 from pipeline.codecs.dmp import encode as encode_dmp
@@ -81,12 +82,22 @@ def check_params(p: dict[str, Any]) -> dict[str, Any]:
     return p
 
 
-def _primitive(prims: list[Primitive], label: str) -> Primitive | None:
-    for group in ("pose", "position"):
+GROUP_ORDER = ("pose", "position", "orientation", "aperture", "joints")
+
+
+def _primitive(prims: list[Primitive], label: str, groups: tuple[str, ...] = ("pose", "position")
+               ) -> Primitive | None:
+    for group in groups:
         for p in prims:
             if p.label == label and p.group == group:
                 return p
     return None
+
+
+def _groups(fits: list, label: str) -> list[str]:
+    """DOF groups of ``label`` present in every fit log (pose first)."""
+    have = [{p.group for p in prims if p.label == label} for _, prims, _ in fits]
+    return [g for g in GROUP_ORDER if all(g in h for h in have)]
 
 
 def _read_inputs(inputs: list[Path]) -> tuple[list[tuple[str, list[Primitive], Any]], dict]:
@@ -203,28 +214,30 @@ def run(inputs: list[Path], output: Path, params: dict[str, Any], provenance: Pr
     tslice = None if p["task_values"] else task_position_slice(p["task"])
     groups = None if p["task_values"] else task_groups(p["task"])
     g_args = {"task_slice": tslice, "criterion": p["criterion"], "groups": groups}
-    models, lwr_msgs, loo_all, first = {}, [], {}, {}
+    models, lwr_msgs, loo_all = {}, [], {}
     sources = [Path(n).name for n, _, _ in fits]
     for label in labels:
-        prims, X = [], []
+        spatial, X = [], []
         for i, (name, ps, prov) in enumerate(fits):
             prim = _primitive(ps, label)
             if prim is None:
                 raise InputError(name, f"no pose primitive for segment {label!r}")
             demo = demos.get(prov.inputs[0]["sha256"]) if prov and prov.inputs else None
-            prims.append(prim)
+            spatial.append(prim)
             X.append(_task(p, prim, demo, name, i))
         X = np.array(X)
-        lib = [q.model.get_params() for q in prims]
-        try:
-            g = Generalizer(method=p["method"], **g_args).fit(X, lib)
-        except ValueError as exc:
-            raise InputError(None, f"segment {label!r}: {exc}") from None
-        models[label] = (g, prims, X, lib)
-        lwr_msgs.append(_lwr_msg(g, label, prims[0].group, p, sources, prims[0].frame_id))
-        if p["loo"] and len(lib) >= 3:
-            loo_all[label] = _loo(g_args, X, lib, p["dt"])
-        first[label] = prims[0]
+        for group in _groups(fits, label):
+            prims = [_primitive(ps, label, (group,)) for _, ps, _ in fits]
+            lib = [q.model.get_params() for q in prims]
+            try:
+                g = Generalizer(method=p["method"], relative_goal=group in ("pose", "position"),
+                                **g_args).fit(X, lib)
+            except ValueError as exc:
+                raise InputError(None, f"segment {label!r} ({group}): {exc}") from None
+            models[(label, group)] = (g, prims, X, lib)
+            lwr_msgs.append(_lwr_msg(g, label, group, p, sources, prims[0].frame_id))
+            if p["loo"] and len(lib) >= 3 and group in ("pose", "position"):
+                loo_all[label] = _loo(g_args, X, lib, p["dt"])
     queries = _queries(p, qdemo, labels, models)
     with LogWriter(output, provenance) as log:
         for m in lwr_msgs:
@@ -234,9 +247,9 @@ def run(inputs: list[Path], output: Path, params: dict[str, Any], provenance: Pr
                          p["dt"])
         info: dict[str, Any] = {"segments": labels, "n_demos": len(fits),
                                 "queries": len(queries)}
-        for label, (g, *_rest) in models.items():
+        for (label, group), (g, *_rest) in models.items():
             lw = getattr(g.predictor_, "lwr_", None)
-            if lw is not None:
+            if lw is not None and group in ("pose", "position"):
                 h = lw.bandwidth_  # JSON has no inf: "inf" = global linear
                 info[f"bandwidth.{label}"] = h if np.isfinite(h) else "inf"
                 info[f"regularization.{label}"] = lw.regularization_
@@ -259,17 +272,32 @@ def _mean_loo(loo_all: dict[str, dict]) -> dict[str, dict[str, float]]:
                 for k in ("path_error_m", "goal_error_m", "duration_error_s")} for m in methods}
 
 
+def _query_start(seg: Demonstration) -> dict[str, dict[str, np.ndarray]]:
+    """Start entries per DOF group at the first frame of a recording's segment."""
+    out: dict[str, dict[str, np.ndarray]] = {}
+    if seg.position is not None:
+        p0, q0 = seg.position[0].copy(), seg.orientation[0].copy()
+        out["pose"] = {"y0": p0, "q0": q0}
+        out["position"] = {"y0": p0}
+        out["orientation"] = {"q0": q0}
+    if seg.aperture is not None and np.isfinite(seg.aperture[0]):
+        out["aperture"] = {"y0": np.array([float(seg.aperture[0])])}
+    if seg.joints is not None:
+        out["joints"] = {"y0": np.asarray(seg.joints[0], float).copy()}
+    return out
+
+
 def _queries(p: dict[str, Any], qdemo: Demonstration | None, labels: list[str],
-             models: dict) -> list[tuple[dict[str, np.ndarray], dict | None, int]]:
+             models: dict) -> list[tuple[dict[str, np.ndarray], dict, int]]:
     out = []
     d = next(iter(models.values()))[2].shape[1]
     for q in p["queries"]:
         x = np.asarray(q, dtype=float)
         if x.size != d:
             raise InputError(None, f"query {q}: {x.size} values, the task parameter has {d}")
-        out.append(({lab: x for lab in labels}, None, 0))
+        out.append(({lab: x for lab in labels}, {}, 0))
     if qdemo is not None:
-        xs, start, t0 = {}, None, int(qdemo.start_time_ns)
+        xs, start, t0 = {}, {}, int(qdemo.start_time_ns)
         for i, lab in enumerate(labels):
             if qdemo.segments:
                 try:
@@ -281,43 +309,86 @@ def _queries(p: dict[str, Any], qdemo: Demonstration | None, labels: list[str],
                 seg = qdemo
             xs[lab] = task_parameter(seg, p["task"])
             if i == 0:
-                if seg.position is None:
-                    raise InputError(p["query_from"], "no hand pose for the start")
-                start = {"y0": seg.position[0].copy(), "q0": seg.orientation[0].copy()}
+                start = _query_start(seg)
                 t0 = int(qdemo.start_time_ns) + round(float(seg.t[0]) * 1e9)
         out.append((xs, start, t0))
     return out
 
 
+def _play(model: Any, dt: float) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """Rollout of a model: t and its end state as start entries (+ the arrays to log)."""
+    if isinstance(model, CartesianDMP):
+        t, P, Q = model.rollout(dt=dt)
+        return t, {"P": P, "Q": Q, "y0": P[-1].copy(), "q0": Q[-1].copy()}
+    if isinstance(model, OrientationDMP):
+        t, Q = model.rollout(dt=dt)
+        return t, {"Q": Q, "q0": Q[-1].copy()}
+    t, Y = model.rollout(dt=dt)
+    return t, {"Y": Y, "y0": Y[-1].copy()}
+
+
 def _write_query(log: LogWriter, ns: str, labels: list[str], models: dict,
-                 xs: dict[str, np.ndarray], start: dict | None, t0_ns: int, dt: float) -> None:
+                 xs: dict[str, np.ndarray], start: dict, t0_ns: int, dt: float) -> None:
+    """The DMPs of one query (every segment x DOF group) and their rollouts, back to back."""
+    start = dict(start)
+    series: dict[str, list] = {}
     t_offset = 0.0
-    P_all, Q_all, T_all = [], [], []
-    frame = ""
-    for index, lab in enumerate(labels):
-        g, prims, X, lib = models[lab]
-        x = xs[lab]
-        if start is None:  # the library demonstration nearest in task space
-            w = g.predictor_.inv_scale_
-            k = int(np.argmin((((X - x) * w) ** 2).sum(axis=1)))
-            start = _start(lib[k])
-        st = {k: v for k, v in start.items() if k in lib[0]}
-        pred = g.predict(x, start=st)
-        model = type(prims[0].model).from_params(pred)
-        prim = Primitive(label=lab, index=index, group=prims[0].group,
-                         dof_names=list(prims[0].dof_names), model=model,
-                         segment_start=t_offset, frame_id=prims[0].frame_id)
-        msg = encode_dmp(prim, t0_ns)
-        log.write(f"{ns}/dmp/model", DMP_MSGTYPE, msg, t0_ns + round(t_offset * 1e9))
-        t, P, Q = rollout(pred, dt)
-        if Q is None:
-            Q = np.tile([0.0, 0.0, 0.0, 1.0], (len(t), 1))
-        keep = slice(1, None) if T_all else slice(None)  # junction sample once
-        T_all.append(t[keep] + t_offset)
-        P_all.append(P[keep])
-        Q_all.append(Q[keep])
-        t_offset += float(t[-1])
-        start = {"y0": P[-1].copy(), "q0": Q[-1].copy()}
-        frame = prims[0].frame_id
-    log.write_poses(f"{ns}/dmp/rollout/pose", seconds_to_ns(np.concatenate(T_all), t0_ns),
-                    np.vstack(P_all), np.vstack(Q_all), frame)
+    index = 0
+    frame, joint_names = "", []
+    for lab in labels:
+        seg_len, duration = 0.0, None
+        for (label, group), (g, prims, X, lib) in models.items():
+            if label != lab:
+                continue
+            x = xs[lab]
+            if group not in start:  # the library demonstration nearest in task space
+                k = int(np.argmin((((X - x) * g.predictor_.inv_scale_) ** 2).sum(axis=1)))
+                start[group] = {key: lib[k][key] for key in ("y0", "q0") if key in lib[k]}
+            st = {key: v for key, v in start[group].items() if key in lib[0]}
+            pred = g.predict(x, start=st)
+            if group in ("pose", "position"):
+                duration = pred["duration"]
+            elif duration is not None:  # every DOF group of a segment on one time base
+                pred["duration"] = duration
+            model = type(prims[0].model).from_params(pred)
+            prim = Primitive(label=lab, index=index, group=group,
+                             dof_names=list(prims[0].dof_names), model=model,
+                             segment_start=t_offset, frame_id=prims[0].frame_id)
+            msg = encode_dmp(prim, t0_ns)
+            log.write(f"{ns}/dmp/model", DMP_MSGTYPE, msg, t0_ns + round(t_offset * 1e9))
+            t, out = _play(model, dt)
+            start[group] = {key: out[key] for key in ("y0", "q0") if key in out}
+            series.setdefault(group, []).append((t + t_offset, out))
+            seg_len = max(seg_len, float(t[-1]))
+            frame = prims[0].frame_id
+            if group == "joints":
+                joint_names = list(prims[0].dof_names)
+        t_offset += seg_len
+        index += 1
+    _write_rollouts(log, ns, series, t0_ns, frame, joint_names)
+
+
+def _cat(parts: list, key: str) -> tuple[np.ndarray, np.ndarray]:
+    ts, vs = [], []
+    for i, (t, out) in enumerate(parts):
+        keep = slice(1, None) if i else slice(None)  # a junction sample once
+        ts.append(t[keep])
+        vs.append(out[key][keep])
+    return np.concatenate(ts), np.concatenate(vs)
+
+
+def _write_rollouts(log: LogWriter, ns: str, series: dict[str, list], t0_ns: int, frame: str,
+                    joint_names: list[str]) -> None:
+    pose = series.get("pose") or series.get("position")
+    if pose is not None:
+        t, P = _cat(pose, "P" if "P" in pose[0][1] else "Y")
+        Q = (_cat(pose, "Q")[1] if "Q" in pose[0][1]
+             else np.tile([0.0, 0.0, 0.0, 1.0], (len(t), 1)))
+        log.write_poses(f"{ns}/dmp/rollout/pose", seconds_to_ns(t, t0_ns), P[:, :3], Q, frame)
+    if "aperture" in series:
+        t, A = _cat(series["aperture"], "Y")
+        log.write_scalars(f"{ns}/dmp/rollout/aperture", seconds_to_ns(t, t0_ns), A[:, 0], frame)
+    if "joints" in series:
+        t, J = _cat(series["joints"], "Y")
+        log.write_joint_states(f"{ns}/dmp/rollout/joints", seconds_to_ns(t, t0_ns),
+                               joint_names, J)

@@ -66,7 +66,8 @@ class Roles:
 def roles_for(params: dict[str, Any]) -> Roles:
     """Roles of the keys of a ``DMP`` or ``CartesianDMP`` parameter dict (flat keys)."""
     flat = flat_dict(params)
-    quats = tuple(k for k, v in flat.items() if _looks_quaternion(k, v))
+    quats = tuple(k for k, v in flat.items() if _looks_quaternion(k, v)
+                  or (params.get("kind") == "orientation" and k == "goal"))
     starts = [k for k in flat if k.split(SEP)[-1] in ("y0", "start", "start_position", "p0")]
     start_q = next((k for k in quats if k.split(SEP)[-1] in ("q0", "start_orientation",
                                                              "start_quaternion")), None)
@@ -98,6 +99,9 @@ class Generalizer:
     groups : list of list of int, optional
         Task columns that share one length scale (a 3-D position each); default: each column
         standardized on its own.
+    relative_goal : bool, optional
+        Store the 3-D goal relative to the task position (``task_slice``).  Default: when the
+        model is a Cartesian DMP or a 3-D position DMP (not for joints or the aperture).
     criterion : {"parameters", "entries", "entries_equal", "trajectory"}
         Leave-one-out criterion of the LWR's bandwidth / ridge choice: ``"parameters"``
         (default) the parameter error with every column standardized (``dmp._lwr``);
@@ -113,6 +117,7 @@ class Generalizer:
     regularization: Any = None
     criterion: str = "parameters"
     groups: list[list[int]] | None = None
+    relative_goal: bool | None = None
     layout_: Layout | None = field(default=None, repr=False)
     predictor_: Predictor | None = field(default=None, repr=False)
     roles_: Roles | None = None
@@ -131,7 +136,11 @@ class Generalizer:
         drop = set(roles.start) | ({roles.start_orientation} - {None})
         trimmed = [{k: v for k, v in f.items() if k not in drop} for f in flats]
         tp = X[:, self.task_slice] if self.task_slice is not None else None
-        goal = roles.goal_position if tp is not None else None
+        rel = self.relative_goal
+        if rel is None:
+            kind = params[0].get("kind")
+            rel = kind == "cartesian" or (kind == "position" and params[0].get("n_dims") == 3)
+        goal = roles.goal_position if tp is not None and rel else None
         P, layout = flatten(trimmed, quaternion_keys=roles.quaternions, goal_key=goal,
                             task_positions=tp)
         kw = {} if self.regularization is None else {"regularization": self.regularization}

@@ -94,3 +94,54 @@ def test_baselines():
     np.testing.assert_allclose(mean["weights"], np.mean([p["weights"] for p in params3], 0))
     np.testing.assert_allclose(mean["goal"], xq + np.mean(np.array(goals) - X, 0), atol=1e-15)
     assert mean["duration"] == pytest.approx(np.mean([p["duration"] for p in params3]))
+
+
+def reach_library(n=6):
+    """Position DMPs of minimum-jerk reaches with a task-dependent bump."""
+    t = np.linspace(0, 1.0, 80)
+    s = 10 * t**3 - 15 * t**4 + 6 * t**5
+    X = np.column_stack([np.linspace(0.3, 0.5, n), np.zeros(n), np.full(n, 0.1)])
+    lib = []
+    for x in X:
+        P = np.outer(s, x) + np.outer(np.sin(np.pi * s), [0, 0.05 + x[0] ** 2, 0])
+        lib.append(DMP(n_dims=3, n_basis=10).fit(t, P).get_params())
+    return X, lib
+
+
+def test_trajectory_metric_is_the_path_error_of_a_parameter_error():
+    """The exactly discretized DMP is linear in weights and goal, so r^T M r equals the mean
+    squared path error plus the squared goal error that the error r causes (up to the linear
+    interpolation of the resampling, exact here: same time grid)."""
+    from stages.generalize._rollout import N_SAMPLES, resample, rollout
+
+    X, lib = reach_library()
+    g = Generalizer(method="lwr", task_slice=slice(0, 3), criterion="trajectory").fit(X, lib)
+    M = g.predictor_.lwr_.output_metric_
+    P = g.predictor_.P_
+    dur = g.layout_.columns("duration")
+    r = np.random.default_rng(3).normal(0, 1, P.shape[1]) * P.std(0)
+    if dur is not None:
+        r[dur] = 0.0
+    tmean = X.mean(0)
+
+    def path(row):
+        from stages.generalize._library import unflatten
+
+        p = unflatten(row, g.layout_, task_position=tmean)
+        p["y0"] = lib[0]["y0"]
+        t, Y, _ = rollout(p, 0.01)
+        return resample(t, Y, N_SAMPLES)
+
+    e = path(P.mean(0) + r) - path(P.mean(0))
+    want = np.mean(np.sum(e**2, 1)) + np.sum(e[-1] ** 2)
+    assert r @ M @ r == pytest.approx(want, rel=1e-6)
+
+
+@pytest.mark.parametrize("criterion", ["parameters", "entries", "entries_equal", "trajectory"])
+def test_every_criterion_selects_from_the_grid(criterion):
+    X, lib = reach_library()
+    g = Generalizer(method="lwr", task_slice=slice(0, 3), criterion=criterion).fit(X, lib)
+    lw = g.predictor_.lwr_
+    assert lw.bandwidth_ in lw.bandwidths and np.isfinite(lw.loo_error())
+    with pytest.raises(ValueError, match="criterion"):
+        Generalizer(criterion="best").fit(X, lib)

@@ -28,7 +28,7 @@ def logs(data_dir, tmp_path_factory):
                  {"body": "Hand", "object": "Box back,Box left"})
         fit = d / f"{run}.fit.mcap"
         run_step("fit", [demo], fit, {"segments": ["approach_forward", "move_obj_table"],
-                                      "dofs": "position,orientation"})
+                                      "dofs": "position,orientation,aperture"})
         out[run] = (demo, fit)
     return out
 
@@ -49,10 +49,15 @@ def test_topics_and_summary(generalized):
     out, line = generalized
     assert line.startswith("generalize: 5 demonstrations x 2 segment(s)")
     r = LogReader(out)
-    assert r.topics["/lwr/model"].count == 2
+    assert r.topics["/lwr/model"].count == 4  # 2 segments x (pose, aperture)
     for ns in ("", "/query_1"):
-        assert r.topics[f"{ns}/dmp/model"].count == 2
-        assert f"{ns}/dmp/rollout/pose" in r.topics
+        assert r.topics[f"{ns}/dmp/model"].count == 4
+        assert f"{ns}/dmp/rollout/pose" in r.topics and f"{ns}/dmp/rollout/aperture" in r.topics
+    # every DOF group of a segment on one time base
+    by = {}
+    for m in r.messages(topics=["/dmp/model"]):
+        by.setdefault(m.msg.name, []).append(m.msg.duration)
+    assert all(len(set(v)) == 1 for v in by.values()) and len(by) == 2
     loo = r.provenance.info["loo"]
     assert set(loo) == {"lwr", "nearest", "mean", "linear"}
 
@@ -77,7 +82,8 @@ def test_lwr_model_message_is_lossless(generalized, logs):
     names, cols = list(msg.predicted), np.asarray(msg.predicted_columns, dtype=int)
     a = int(cols[: names.index("weights")].sum())
     pred = m.predict(np.array([0.5, -0.77, 0.19]))[a: a + cols[names.index("weights")]]
-    prim = next(p for p in read_models(LogReader(out)) if p.label == "approach_forward")
+    prim = next(p for p in read_models(LogReader(out))
+                if p.label == "approach_forward" and p.group == "pose")
     np.testing.assert_allclose(prim.model.get_params()["weights"].reshape(-1), pred,
                                rtol=1e-12, atol=1e-12 * np.abs(pred).max())
     assert msg.goal_relative_to_task == "goal"
@@ -91,9 +97,11 @@ def test_query_from_recording_starts_at_its_first_frame(generalized, logs):
     np.testing.assert_allclose(ps.position[0], seg.position[0], atol=1e-9)
     q = ps.orientation[0]
     assert abs(abs(q @ seg.orientation[0]) - 1) < 1e-9
+    _, ap = r.scalars("/query_1/dmp/rollout/aperture")
+    assert ap[0] == pytest.approx(seg.aperture[0], abs=1e-9)
     # the DMPs written are the ones rolled out
     prims = read_models(LogReader(out))
-    first = next(p for p in prims if p.label == "approach_forward")
+    first = next(p for p in prims if p.label == "approach_forward" and p.group == "pose")
     _t, P, _ = first.model.rollout(dt=0.01)
     ps0 = r.poses("/dmp/rollout/pose")
     np.testing.assert_allclose(ps0.position[: len(P)], P, atol=1e-12)
