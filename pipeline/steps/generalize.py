@@ -345,7 +345,10 @@ def _write_query(log: LogWriter, ns: str, labels: list[str], models: dict,
                 k = int(np.argmin((((X - x) * g.predictor_.inv_scale_) ** 2).sum(axis=1)))
                 start[group] = {key: lib[k][key] for key in ("y0", "q0") if key in lib[k]}
             st = {key: v for key, v in start[group].items() if key in lib[0]}
-            pred = g.predict(x, start=st)
+            try:
+                pred = g.predict(x, start=st)
+            except ValueError as exc:
+                raise InputError(None, f"segment {lab!r}: {exc}") from None
             if group in ("pose", "position"):
                 duration = pred["duration"]
             elif duration is not None:  # every DOF group of a segment on one time base

@@ -208,6 +208,11 @@ class Generalizer:
         row = self.predict_row(xq)[0]
         tp = xq[self.task_slice] if self.task_slice is not None else None
         out = unflatten(row, self.layout_, task_position=tp)
+        dur = out.get("duration")
+        if isinstance(dur, float) and not dur > 0:
+            raise ValueError(f"predicted duration {dur:.3g} s at task parameter "
+                             f"{np.round(xq, 4).tolist()}: the query is too far outside the "
+                             "library for this method")
         for k in self._start_keys():
             v = self.reference_[k] if start is None or k not in start else start[k]
             out[k] = np.array(v, dtype=float, copy=True)

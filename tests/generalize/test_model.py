@@ -145,3 +145,11 @@ def test_every_criterion_selects_from_the_grid(criterion):
     assert lw.bandwidth_ in lw.bandwidths and np.isfinite(lw.loo_error())
     with pytest.raises(ValueError, match="criterion"):
         Generalizer(criterion="best").fit(X, lib)
+
+
+def test_a_query_far_outside_the_library_is_refused_not_rolled_out():
+    X, lib = reach_library()
+    g = Generalizer(method="linear", task_slice=slice(0, 3)).fit(
+        X, [{**p, "duration": 1.0 + 5 * x[0]} for p, x in zip(lib, X, strict=True)])
+    with pytest.raises(ValueError, match="predicted duration"):
+        g.predict(np.array([-3.0, 0.0, 0.1]))
