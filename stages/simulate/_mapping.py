@@ -93,14 +93,16 @@ def _rollout(primitive: Primitive, dt: float, start: tuple, goal: tuple,
 def plan_segment(label: str, primitive: Primitive, kin: ArmKinematics, q_start: np.ndarray,
                  start: tuple[np.ndarray, np.ndarray], goal: tuple[np.ndarray, np.ndarray],
                  dt: float, tau: float = 1.0, margin: float = 0.8,
-                 ik_tolerance: tuple[float, float] = (1e-3, np.deg2rad(1.0))) -> SegmentPlan:
+                 ik_tolerance: tuple[float, float] = (1e-3, np.deg2rad(1.0)),
+                 min_tau: float = 0.02) -> SegmentPlan:
     """Roll out ``primitive`` from ``start`` to ``goal`` (p, R), run the IK, time-scale.
 
     Raises
     ------
     InputError
         When the IK cannot follow the path within the joint limits (a residual above
-        ``ik_tolerance``): the primitive leaves the Jaco's workspace.
+        ``ik_tolerance``): the primitive leaves the Jaco's workspace; or when the speed limits
+        would need ``tau < min_tau``.
     """
     qs = (start[0], Rotation.from_matrix(start[1]).as_quat())
     qg = (goal[0], Rotation.from_matrix(goal[1]).as_quat())
@@ -111,21 +113,26 @@ def plan_segment(label: str, primitive: Primitive, kin: ArmKinematics, q_start: 
         h = 5 * dt if i == 0 else dt
         t, P, R = _rollout(primitive, h, qs, qg, tau)
         q, err = track(kin, P, R, q_start)
+        bad = (err[:, 0] > ik_tolerance[0]) | (err[:, 1] > ik_tolerance[1])
+        if bad.any():  # checked first: an infeasible path must not be "slowed down" forever
+            k = int(np.argmax(bad))
+            raise InputError(None, (
+                f"{label}: the path leaves the Jaco's workspace at t = {t[k]:.2f} s "
+                f"(target {np.round(P[k], 3).tolist()} m; IK residual {err[k, 0] * 1e3:.1f} mm, "
+                f"{np.rad2deg(err[k, 1]):.1f} deg within the joint limits)"))
         qd = np.gradient(q, h, axis=0) if len(q) > 1 else np.zeros_like(q)
         ratio = float(np.max(np.abs(qd) / vmax))
         if ratio > margin * 1.001:
             tau *= margin / ratio
+            if tau < min_tau:
+                raise InputError(None, (
+                    f"{label}: the primitive would have to be slowed down more than "
+                    f"{1 / min_tau:.0f}x to keep the joint speeds within the Jaco's limits "
+                    "(the path passes near a singularity or a joint limit)"))
         elif i > 0:
             break
     else:
         raise InputError(None, f"{label}: could not time-scale the primitive below "
                          f"{margin:.0%} of the Jaco's joint speed limits")
-    bad = (err[:, 0] > ik_tolerance[0]) | (err[:, 1] > ik_tolerance[1])
-    if bad.any():
-        i = int(np.argmax(bad))
-        raise InputError(None, (
-            f"{label}: the path leaves the Jaco's workspace at t = {t[i]:.2f} s "
-            f"(target {np.round(P[i], 3).tolist()} m; IK residual {err[i, 0] * 1e3:.1f} mm, "
-            f"{np.rad2deg(err[i, 1]):.1f} deg within the joint limits)"))
     qdd = np.gradient(qd, dt, axis=0) if len(q) > 1 else np.zeros_like(q)
     return SegmentPlan(label, t - t[0], P, R, q, qd, qdd, float(tau), ratio, err)

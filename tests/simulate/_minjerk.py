@@ -24,7 +24,7 @@ class MinimumJerk:
         n = round(T / dt) + 1
         t = np.arange(n) * dt
         s = np.clip(t / T, 0.0, 1.0)
-        s = 10 * s**3 - 15 * s**4 + 6 * s**5
+        s = np.clip(10 * s**3 - 15 * s**4 + 6 * s**5, 0.0, 1.0)
         p0, q0 = (np.asarray(x, float) for x in start)
         p1, q1 = (np.asarray(x, float) for x in goal)
         P = p0 + s[:, None] * (p1 - p0)

@@ -1,0 +1,72 @@
+"""Mapping primitives into the robot frame: the side-grasp pose and the joint-speed time scaling."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from stages.errors import InputError
+from stages.simulate import (
+    MAX_VELOCITY,
+    ArmKinematics,
+    SceneParams,
+    build_scene,
+    grasp_pose,
+    side_grasp_rotation,
+)
+from stages.simulate._mapping import plan_segment
+from tests.simulate._minjerk import MinimumJerk
+
+
+@pytest.fixture(scope="module")
+def kin():
+    return ArmKinematics(build_scene())
+
+
+@pytest.mark.parametrize("yaw", [0.0, 0.7, -2.0])
+def test_side_grasp_rotation_is_a_rotation_with_horizontal_approach(yaw):
+    R = side_grasp_rotation(yaw)
+    np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-12)
+    assert np.linalg.det(R) == pytest.approx(1.0)
+    np.testing.assert_allclose(R[:, 2], [np.cos(yaw), np.sin(yaw), 0], atol=1e-12)  # approach
+    np.testing.assert_allclose(R[:, 1], [0, 0, 1], atol=1e-12)  # fingers 2/3 spread vertically
+    assert R[2, 0] == pytest.approx(0.0)  # closing direction horizontal
+
+
+def test_grasp_pose_at_mid_height_beyond_the_axis():
+    sp = SceneParams(bottle_xy=(0.6, 0.1), bottle_height=0.2)
+    start = np.array([0.3, -0.2, 0.3])
+    p, R = grasp_pose(sp, start, height_fraction=0.5, depth=0.01)
+    assert p[2] == pytest.approx(0.1)
+    d = np.array([0.3, 0.3]) / np.hypot(0.3, 0.3)  # from the start to the bottle, horizontal
+    np.testing.assert_allclose(R[:2, 2], d, atol=1e-12)
+    np.testing.assert_allclose(p[:2], np.array([0.6, 0.1]) + 0.01 * d, atol=1e-12)
+
+
+def _plan(kin, prim, goal_offset, margin=0.8):
+    q0 = np.array(SceneParams().home_q)
+    p0, R0 = kin.forward(q0)
+    return plan_segment("reach", prim, kin, q0, (p0, R0), (p0 + goal_offset, R0), 0.002,
+                        1.0, margin)
+
+
+def test_fast_primitive_is_slowed_to_the_speed_margin(kin):
+    plan = _plan(kin, MinimumJerk(0.5), np.array([0.2, 0.15, -0.15]))
+    assert plan.tau < 1.0
+    ratio = np.max(np.abs(plan.qd) / MAX_VELOCITY)
+    assert ratio <= 0.8 * 1.001
+    # the DMP's path is the same, only slower: duration = 0.5 s / tau (one sample of rounding)
+    assert plan.t[-1] == pytest.approx(0.5 / plan.tau, abs=0.002)
+    # joint speeds scale with tau, so the margin is met closely, not by a wide slowdown
+    assert ratio > 0.8 * 0.95
+
+
+def test_slow_primitive_is_not_sped_up(kin):
+    plan = _plan(kin, MinimumJerk(6.0), np.array([0.05, 0.0, -0.05]))
+    assert plan.tau == 1.0
+    assert plan.speed_ratio < 0.8
+
+
+def test_path_out_of_the_workspace_is_an_input_error(kin):
+    with pytest.raises(InputError, match="leaves the Jaco's workspace"):
+        _plan(kin, MinimumJerk(3.0), np.array([0.8, 0.0, -0.2]))
