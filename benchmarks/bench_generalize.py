@@ -8,7 +8,8 @@
    one LWR query (``LWR.predict``) and one full query (``Generalizer.predict``: LWR + the
    parameter dict a ``CartesianDMP.from_params`` takes).  Goal: < 1 ms.
 2. Leave-one-out on vmci_pnp (approach_forward, move_obj_table; task = box position) and ue_adl
-   drinking reaches (per arm; task = grasp location): mean position error along the path and at
+   drinking reaches (per arm, and both arms mirrored onto the right: 20 trials; task = grasp
+   location): mean position error along the path and at
    the goal for LWR and the baselines, and the paired difference LWR - baseline over the held-out
    demonstrations (mean +- standard error).  ``--variants`` adds the task "box + start pose" for
    vmci.  Data: ``$IMITATE_DATA_DIR`` or ../shared/data.
@@ -113,7 +114,9 @@ def tables(criterion: str, variants: bool) -> None:
              ("vmci_pnp move_obj_table, task = box position", "vmci", "move_obj_table",
               "object_start"),
              ("ue_adl drinking reach, right arm, task = grasp location", "ue", "R", "hand_end"),
-             ("ue_adl drinking reach, left arm, task = grasp location", "ue", "L", "hand_end")]
+             ("ue_adl drinking reach, left arm, task = grasp location", "ue", "L", "hand_end"),
+             ("ue_adl drinking reach, both arms mirrored to the right (body frame), task = "
+              "grasp location", "ue", "both", "hand_end")]
     if variants:
         cases += [(f"vmci_pnp {s}, task = box position + start", "vmci", s, "object_start+start")
                   for s in ("approach_forward", "move_obj_table")]

@@ -13,8 +13,9 @@ the recordings are those of ``$IMITATE_DATA_DIR`` (README of the data folder).
   ends below ``start height + 0.1 m`` before the first one that ends higher (the hand rising to
   the mouth).  Speed minima alone split some reaches in two (ADL001DL2) or merge the reach with
   the lift (at the default prominence, ADL002DL2).  Task parameter = the hand position at the
-  end of the reach: the grasp location (``hand_end``).  One library per arm (the frames of the
-  two arms are not mirrored here: +x is the right side).
+  end of the reach: the grasp location (``hand_end``).  Libraries: one per arm in the capture
+  frame (10 trials each), and all 20 mirrored onto the right arm in the body frame
+  (``stages.mirror``; x forward, y left, z up).
 
 Each segment is fitted with a :class:`dmp.CartesianDMP` (position and orientation); the library
 entry keeps the recorded segment for the evaluation.
@@ -84,15 +85,25 @@ def reach_segment(demo: Demonstration, rise: float = RISE) -> Demonstration:
 
 
 def ue_adl_reaches(data_dir: str | os.PathLike[str], arm: str) -> list[Demonstration]:
-    """The reach segments of the drinking trials with arm ``"R"`` or ``"L"``."""
+    """The reach segments of the drinking trials with arm ``"R"`` or ``"L"`` (capture frame),
+    or ``"both"``: all 20, mirrored onto the right arm in the body frame (``stages.mirror``)."""
     from stages.ingest import ingest_file
 
     folder = Path(data_dir) / "ue_adl"
-    files = sorted(folder.glob(f"ADL*D{arm}[1-5].csv"))
-    if not files:
-        raise InputError(os.fspath(folder), f"no drinking trials ADL*D{arm}[1-5].csv")
-    return [reach_segment(ingest_file(f, body=f"{arm}HAN", segment_prominence=0.1))
-            for f in files]
+    arms = ("R", "L") if arm == "both" else (arm,)
+    out = []
+    for a in arms:
+        files = sorted(folder.glob(f"ADL*D{a}[1-5].csv"))
+        if not files:
+            raise InputError(os.fspath(folder), f"no drinking trials ADL*D{a}[1-5].csv")
+        for f in files:
+            demo = ingest_file(f, body=f"{a}HAN", segment_prominence=0.1)
+            if arm == "both":
+                from stages.mirror import mirror
+
+                demo = mirror(demo, target_arm="right")
+            out.append(reach_segment(demo))
+    return out
 
 
 def library(segments: list[Demonstration], task: str, n_basis: int = 50) -> list[Demo]:

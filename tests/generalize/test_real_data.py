@@ -17,6 +17,7 @@ CASES = {
     "move_obj_table": ("vmci", "move_obj_table", "object_start"),
     "ue_adl_R": ("ue_adl", "R", "hand_end"),
     "ue_adl_L": ("ue_adl", "L", "hand_end"),
+    "ue_adl_both": ("ue_adl", "both", "hand_end"),
 }
 
 
@@ -43,6 +44,8 @@ def test_libraries_are_the_documented_ones(libraries):
         # the box stands on the shelf at the start of both segments (README: box moves
         # between table and shelf); within a few cm of each other in height
         assert np.ptp(box[:, 2]) < 0.03
+    assert len(libraries["ue_adl_both"][0]) == 20
+    assert {s.frame_id for s in libraries["ue_adl_both"][0]} == {"body"}
     for arm in ("R", "L"):
         segs, lib = libraries[f"ue_adl_{arm}"]
         assert len(segs) == 10  # 2 subjects x 5 trials
@@ -80,5 +83,5 @@ def test_lwr_never_far_from_global_linear(results):
 def test_grasp_location_goal(results):
     """ue_adl: the task parameter is the grasp location, the end of the reach; the goal is
     predicted to well under the 2 mm of issue 4's reproduction goal."""
-    for arm in ("R", "L"):
+    for arm in ("R", "L", "both"):
         assert results[f"ue_adl_{arm}"]["lwr"][:, 1].max() < 0.002
