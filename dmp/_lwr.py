@@ -17,10 +17,10 @@ What this module adds to the seed, and why:
       beta_q = (X_b^T W X_b + lambda R)^-1 X_b^T W y,   R = diag(s_1^2, ..., s_d^2, 0),
 
   where s_j is the spread (standard deviation) of input j (generally R_jj = 1 / M_jj, M the
-  base metric below), so that lambda is dimensionless: it
-  is the weight of a pseudo-observation (at unit kernel weight, in standardized units) that
-  pulls each slope to zero.  A constant input (s_j = 0) gets R_jj = 1: its slope is not
-  identifiable from the data, and any positive penalty sets it to exactly 0.  The bias is not
+  base metric below), so that lambda is dimensionless: it is the weight of a pseudo-observation
+  (at unit kernel weight, in standardized units) that pulls each slope to zero.  A constant
+  input (s_j = 0) gets R_jj = 1: its slope is not identifiable from the data, and any positive
+  penalty sets it to exactly 0.  The bias is not
   penalized, so a query far from every demonstration falls back to the kernel-weighted mean
   instead of to zero.  lambda = 0 is the seed's formula exactly.
 * **Underflow.**  The weights are computed as exp(l_k - m) with l_k the log-weight and
@@ -46,6 +46,12 @@ What this module adds to the seed, and why:
   demonstrations of the squared residual summed over outputs, each output divided by its
   spread (so that DMP weights, goals in metres and durations in seconds count alike; constant
   outputs count zero), or, when the caller gives one, r_i^T M r_i with an output metric M.
+  The hyper-parameters (metric, lambda, R) are those of the full library in every held-out
+  fit.  Bandwidth and lambda are searched jointly on a grid; for libraries larger than
+  ``max_loo`` the criterion is averaged over a fixed (seeded) subset of held-out points.
+* **Cost.**  Squared distances and X_b^T W X_b are matrix products (the distance expanded
+  about the library mean), so one query against n demonstrations with p outputs costs
+  O(n (d + 1)^2 + n p).
 """
 
 from __future__ import annotations
