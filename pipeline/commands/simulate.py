@@ -47,9 +47,9 @@ def write_gif_from_log(log_path: str | os.PathLike[str], gif: str | os.PathLike[
               help="Computed torque (motor actuators) or the Jaco's velocity servos  "
                    "[default: torque]")
 @click.option("--reach-segment", default=None, help="Label of the reach primitive  "
-              "[default: reach]")
+              "[default: 'reach', else the first]")
 @click.option("--transport-segment", default=None, help="Label of the transport primitive  "
-              "[default: transport]")
+              "[default: 'transport' or 'lift', else the one after the reach]")
 @click.option("--lift-height", type=float, default=None, help="m  [default: 0.2]")
 @click.option("--hold-time", type=float, default=None, help="s  [default: 1.0]")
 @click.option("--tau", type=float, default=None,

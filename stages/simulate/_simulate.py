@@ -38,7 +38,9 @@ class ControlParams:
     ----------
     mode : ``"torque"`` (computed torque, default) or ``"velocity"``.
     kp, kd, kv : gains (see ``_control.Gains``).
-    reach_label, transport_label : which primitives (by segment label) are reach and transport.
+    reach_label, transport_label : which primitives (by segment label) are reach and transport;
+        "" for the one labelled "reach" (else the first) and "transport" or "lift" (else the
+        one after the reach).
     lift_height : m the transport raises the grasp pose.
     grasp_height : fraction of the bottle's height of the grasp (0.5: mid-height).
     grasp_depth : m the bottle's axis lies beyond the grip site, towards the palm.
@@ -54,8 +56,8 @@ class ControlParams:
     kp: float = 900.0
     kd: float = 60.0
     kv: float = 10.0
-    reach_label: str = "reach"
-    transport_label: str = "transport"
+    reach_label: str = ""
+    transport_label: str = ""
     lift_height: float = 0.2
     grasp_height: float = 0.5
     grasp_depth: float = 0.01
@@ -114,6 +116,10 @@ class SimResult:
     frame_times: list[float] = field(default_factory=list)
 
 
+#: labels that name the transport primitive by default, in order of preference
+TRANSPORT_LABELS = ("transport", "lift")
+
+
 def _continuous(Q: np.ndarray) -> np.ndarray:
     """Quaternions (x, y, z, w) with signs made continuous over time (first one w >= 0)."""
     Q = np.array(Q, dtype=float)
@@ -125,19 +131,40 @@ def _continuous(Q: np.ndarray) -> np.ndarray:
 
 
 def _select(primitives: Mapping[str, Primitive] | Sequence[Primitive],
-            cp: ControlParams) -> tuple[Primitive, Primitive]:
-    if isinstance(primitives, Mapping):
-        missing = [k for k in (cp.reach_label, cp.transport_label) if k not in primitives]
-        if missing:
-            from stages.errors import InputError
-            raise InputError(None, f"no primitive labelled {missing[0]!r} "
-                             f"(have: {', '.join(sorted(primitives)) or 'none'})")
-        return primitives[cp.reach_label], primitives[cp.transport_label]
-    seq = list(primitives)
-    if len(seq) < 2:
-        from stages.errors import InputError
-        raise InputError(None, f"need a reach and a transport primitive, got {len(seq)}")
-    return seq[0], seq[1]
+            cp: ControlParams) -> tuple[Primitive, Primitive, str, str]:
+    """Reach and transport primitives and their labels.
+
+    By label when ``reach_label`` / ``transport_label`` are given; otherwise the one labelled
+    ``"reach"`` (else the first) and the one labelled ``"transport"`` or ``"lift"`` (else the
+    one after the reach), in the mapping's order (the codec keeps execution order).
+    """
+    from stages.errors import InputError
+
+    if not isinstance(primitives, Mapping):
+        seq = list(primitives)
+        primitives = {f"segment_{i}": p for i, p in enumerate(seq)}
+    labels = list(primitives)
+    have = ", ".join(labels) or "none"
+    if len(labels) < 2:
+        raise InputError(None, f"need a reach and a transport primitive, got {have}")
+    for name in (cp.reach_label, cp.transport_label):
+        if name and name not in primitives:
+            raise InputError(None, f"no primitive labelled {name!r} (have: {have})")
+    reach = cp.reach_label or ("reach" if "reach" in primitives else labels[0])
+    named = [k for k in TRANSPORT_LABELS if k in primitives]
+    if cp.transport_label:
+        transport = cp.transport_label
+    elif named:
+        transport = named[0]
+    else:
+        after = labels.index(reach) + 1
+        if after >= len(labels):
+            raise InputError(None, f"no primitive after {reach!r} to use as the transport "
+                             f"(have: {have}); name one with the transport label")
+        transport = labels[after]
+    if reach == transport:
+        raise InputError(None, f"reach and transport are the same primitive {reach!r}")
+    return primitives[reach], primitives[transport], reach, transport
 
 
 def simulate(primitives: Mapping[str, Primitive] | Sequence[Primitive],
@@ -165,7 +192,7 @@ def simulate(primitives: Mapping[str, Primitive] | Sequence[Primitive],
     sp = scene_params or SceneParams()
     if sp.control != cp.mode:
         sp = SceneParams(**{**asdict(sp), "control": cp.mode})
-    reach_dmp, transport_dmp = _select(primitives, cp)
+    reach_dmp, transport_dmp, reach_label, transport_label = _select(primitives, cp)
     t_wall0 = time.perf_counter()
     scene = build_scene(sp)
     dt = float(scene.model.opt.timestep)
@@ -176,9 +203,9 @@ def simulate(primitives: Mapping[str, Primitive] | Sequence[Primitive],
     pl = pg + np.array([0.0, 0.0, cp.lift_height])
     _feasibility.check(kin, sp, (pg, Rg), (pl, Rg))
 
-    reach = plan_segment(cp.reach_label, reach_dmp, kin, q_home, (p0, R0), (pg, Rg), dt,
+    reach = plan_segment(reach_label, reach_dmp, kin, q_home, (p0, R0), (pg, Rg), dt,
                          cp.tau, cp.speed_margin)
-    transport = plan_segment(cp.transport_label, transport_dmp, kin, reach.q[-1],
+    transport = plan_segment(transport_label, transport_dmp, kin, reach.q[-1],
                              (reach.P[-1], reach.R[-1]), (pl, Rg), dt, cp.tau, cp.speed_margin)
     every = max(1, round(1.0 / (cp.record_rate * dt)))
     sched = build_schedule(reach, transport, dt, cp.close_time, cp.hold_time, cp.finger_speed,
@@ -246,6 +273,7 @@ def simulate(primitives: Mapping[str, Primitive] | Sequence[Primitive],
     metrics = _metrics.compute(arr, PHASES, every * dt, rest_height, MAX_VELOCITY)
     sim_time = sched.n_steps * dt
     info = {
+        "reach_segment": reach_label, "transport_segment": transport_label,
         "tau_reach": reach.tau, "tau_transport": transport.tau,
         "speed_ratio_reach": reach.speed_ratio, "speed_ratio_transport": transport.speed_ratio,
         "duration_reach_s": float(reach.t[-1]), "duration_transport_s": float(transport.t[-1]),

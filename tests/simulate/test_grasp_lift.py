@@ -72,6 +72,21 @@ def test_bottle_out_of_reach_is_an_input_error():
         simulate(PRIMS, SceneParams(bottle_xy=(0.92, 0.0)))
 
 
-def test_missing_primitive_label():
-    with pytest.raises(InputError, match="'transport'"):
-        simulate({"reach": PRIMS["reach"]})
+def test_primitive_selection_by_label_and_order():
+    from stages.simulate._simulate import _select
+
+    a, b, c = MinimumJerk(1.0), MinimumJerk(2.0), MinimumJerk(3.0)
+    cp = ControlParams()
+    # default labels: by order when "reach"/"transport" are absent
+    assert _select({"movement_1": a, "movement_2": b, "movement_3": c}, cp)[2:] == (
+        "movement_1", "movement_2")
+    assert _select({"approach": c, "reach": a, "transport": b}, cp)[:2] == (a, b)
+    chosen = _select({"m1": a, "m2": b, "m3": c},
+                     ControlParams(reach_label="m2", transport_label="m3"))
+    assert chosen[2:] == ("m2", "m3")
+    with pytest.raises(InputError, match="'lift'"):
+        _select({"reach": a, "transport": b}, ControlParams(transport_label="lift"))
+    with pytest.raises(InputError, match="need a reach and a transport"):
+        simulate({"reach": a})
+    with pytest.raises(InputError, match="no primitive after"):
+        _select({"m1": a, "m2": b}, ControlParams(reach_label="m2"))

@@ -1,0 +1,131 @@
+"""``imitate simulate`` and ``imitate replay`` on a DMP log: topics, determinism, replay check."""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import pytest
+
+from pipeline.cli import main
+from pipeline.codecs.dmp import write_models
+from pipeline.log import LogReader, LogWriter
+from stages.fit import Primitive
+from tests.simulate._synthetic import fitted_primitives
+
+
+def imitate(*args: str) -> int:
+    try:
+        main([str(a) for a in args])
+    except SystemExit as e:
+        return int(e.code)
+    return 0
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    d = tmp_path_factory.mktemp("sim")
+    dmp_log = d / "dmp.mcap"
+    prims = [Primitive(label=k, index=i, group="pose", dof_names=["x", "y", "z"], model=m,
+                       segment_start=float(i), frame_id="body")
+             for i, (k, m) in enumerate(fitted_primitives().items())]
+    with LogWriter(dmp_log, None) as log:
+        write_models(log, prims)
+    assert imitate("simulate", dmp_log, "-o", d / "sim.mcap") == 0
+    assert imitate("simulate", dmp_log, "-o", d / "sim2.mcap") == 0
+    return d
+
+
+def test_topics_and_types(runs):
+    r = LogReader(runs / "sim.mcap")
+    expected = {
+        "/sim/joint_states": "sensor_msgs/msg/JointState",
+        "/sim/ee_pose": "geometry_msgs/msg/PoseStamped",
+        "/sim/ee_target": "geometry_msgs/msg/PoseStamped",
+        "/sim/object/pose": "geometry_msgs/msg/PoseStamped",
+        "/sim/gripper": "imitate_msgs/msg/ScalarStamped",
+        "/sim/joint_trajectory": "trajectory_msgs/msg/JointTrajectory",
+        "/sim/metrics": "diagnostic_msgs/msg/DiagnosticArray",
+        "/tf": "tf2_msgs/msg/TFMessage",
+    }
+    assert {t: i.msgtype for t, i in r.topics.items()} == expected
+    js = r.joint_states("/sim/joint_states")
+    np.testing.assert_array_equal(np.diff(js.t_ns), 10_000_000)  # 100 Hz from log time 0
+    assert js.names[:6] == [f"joint_{i}" for i in range(1, 7)]
+    assert np.all(np.abs(js.effort[:, :3]) <= 30.5) and np.all(np.abs(js.effort[:, 3:6]) <= 6.8)
+    assert np.abs(js.effort[:, :6]).max() > 1.0  # real torques, holding the arm against gravity
+    obj = r.poses("/sim/object/pose")
+    assert obj.frame_id == "robot_base"
+    assert obj.position[-1, 2] - obj.position[0, 2] >= 0.15
+    (traj,) = [m.msg for m in r.messages("/sim/joint_trajectory")]
+    assert len(traj.points) == len(js.t_ns) and list(traj.joint_names) == js.names[:6]
+    (diag,) = [m.msg for m in r.messages("/sim/metrics")]
+    values = {kv.key: kv.value for kv in diag.status[0].values}
+    assert float(values["success"]) == 1.0 and diag.status[0].level == 0
+    assert r.provenance.info["simulate"]["metrics"]["success"] == 1.0
+
+
+def test_same_input_same_bytes(runs):
+    assert (runs / "sim.mcap").read_bytes() == (runs / "sim2.mcap").read_bytes()
+
+
+def test_replay_check_bit_identical(runs, capsys):
+    capsys.readouterr()
+    assert imitate("replay", runs / "sim.mcap", "--check") == 0
+    assert "bit-identical" in capsys.readouterr().out
+
+
+def test_replay_check_detects_a_changed_state(runs, capsys):
+    src = LogReader(runs / "sim.mcap")
+    bad = runs / "tampered" / "sim.mcap"
+    bad.parent.mkdir()
+    (bad.parent / "dmp.mcap").write_bytes((runs / "dmp.mcap").read_bytes())
+    n_pose = src.topics["/sim/object/pose"].count
+    seen = 0
+    with LogWriter(bad, src.provenance) as log:
+        for topic, msgtype, t, data in src.raw():
+            if topic == "/sim/object/pose":
+                seen += 1
+                if seen == n_pose // 2:  # one message, mid-episode
+                    data = bytearray(data)
+                    data[-1] ^= 1  # flip one bit of the last quaternion component
+            log.write_raw(topic, msgtype, [bytes(data)], [t])
+    capsys.readouterr()
+    assert imitate("replay", bad, "--check") == 2
+    err = capsys.readouterr().err
+    assert "not reproduced" in err and "/sim/object/pose" in err
+
+
+def test_replay_refuses_a_different_input(runs, tmp_path, capsys):
+    (tmp_path / "sim.mcap").write_bytes((runs / "sim.mcap").read_bytes())
+    (tmp_path / "dmp.mcap").write_bytes((runs / "dmp.mcap").read_bytes() + b"\0")
+    capsys.readouterr()
+    assert imitate("replay", tmp_path / "sim.mcap", "--check") == 2
+    assert "sha256 differs" in capsys.readouterr().err
+
+
+def test_out_of_reach_is_exit_2_and_no_output(runs, tmp_path, capsys):
+    out = tmp_path / "far.mcap"
+    capsys.readouterr()
+    assert imitate("simulate", runs / "dmp.mcap", "-o", out, "--bottle", "0.92,0") == 2
+    err = capsys.readouterr().err
+    assert err.startswith("imitate: error: ") and "out of reach" in err
+    assert err.count("\n") == 1
+    assert not out.exists() and not any(tmp_path.iterdir())
+
+
+def test_bad_option_is_exit_2(runs, tmp_path, capsys):
+    assert imitate("simulate", runs / "dmp.mcap", "-o", tmp_path / "x.mcap",
+                   "--bottle", "0.6") == 2
+    assert "--bottle" in capsys.readouterr().err
+
+
+def test_replay_render_draws_logged_states(runs, tmp_path):
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    from PIL import Image
+
+    gif = tmp_path / "out.gif"
+    assert imitate("replay", runs / "sim.mcap", "--render", gif, "--fps", "1") == 0
+    im = Image.open(gif)
+    duration = LogReader(runs / "sim.mcap").joint_states("/sim/joint_states").t_ns[-1] / 1e9
+    assert im.n_frames == int(np.floor(duration)) + 1  # one logged state per second
