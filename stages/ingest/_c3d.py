@@ -62,11 +62,13 @@ def _check_structure(path: str | os.PathLike[str], data: bytes) -> None:
         if at + 2 > pend:
             raise InputError(path, "corrupt C3D parameter section (record runs past its end)")
         off = int.from_bytes(data[at : at + 2], "big" if e == ">" else "little", signed=True)
+        nxt = at + off if off else pend
+        if off and (nxt <= pos or nxt > pend):
+            raise InputError(path, "corrupt C3D parameter section (bad record link)")
+        if int.from_bytes(data[pos + 1 : pos + 2], "little", signed=True) > 0:
+            _check_parameter(path, data, at + 2, nxt)
         if off == 0:
             break
-        nxt = at + off
-        if nxt <= pos or nxt > pend:
-            raise InputError(path, "corrupt C3D parameter section (bad record link)")
         pos = nxt
     words = np.frombuffer(data[:24], dtype=e + "u2")
     n_points, n_analog, first, last = (int(w) for w in words[1:5])
@@ -79,6 +81,20 @@ def _check_structure(path: str | os.PathLike[str], data: bytes) -> None:
     if start_block < 2 or len(data) < need:
         raise InputError(path, f"truncated C3D file: the header implies {need} bytes, the file "
                          f"has {len(data)}")
+
+
+def _check_parameter(path: str | os.PathLike[str], data: bytes, at: int, end: int) -> None:
+    """A parameter record's type, dimensions and data must fit before the next record."""
+    if at + 2 > end:
+        raise InputError(path, "corrupt C3D parameter section (record too short)")
+    size = abs(int.from_bytes(data[at : at + 1], "little", signed=True))
+    n_dims = data[at + 1]
+    if size not in (1, 2, 4) or n_dims > 7 or at + 2 + n_dims > end:
+        raise InputError(path, "corrupt C3D parameter section (bad parameter type or dimensions)")
+    count = int(np.prod([data[at + 2 + k] for k in range(n_dims)], dtype=np.int64))
+    if at + 2 + n_dims + size * count > end:
+        raise InputError(path, "corrupt C3D parameter section (parameter data runs past its "
+                         "record)")
 
 
 def _value(group: dict, key: str) -> object:

@@ -71,6 +71,19 @@ def _params(params: dict[str, Any] | None, kwargs: dict[str, Any]) -> dict[str, 
         if not (isinstance(p[k], int | float) and 0 <= p[k] < top):
             raise InputError(None, f"{k} must be a number >= 0{' and < 1' * (k != 'max_gap')}, "
                              f"not {p[k]!r}")
+    def number(k: str, lo: float, hi: float, allow_none: bool = True) -> None:
+        v = p[k]
+        if v is None and allow_none:
+            return
+        if isinstance(v, bool) or not isinstance(v, int | float) or not lo <= v <= hi:
+            raise InputError(None, f"{k} must be a number in [{lo:g}, {hi:g}], not {v!r}")
+
+    number("lowpass_hz", 0, 1e6)
+    number("rate", 1e-6, 1e7)
+    number("segment_prominence", 0, 1, allow_none=False)
+    number("segment_min_duration", 0, 1e6, allow_none=False)
+    if not isinstance(p["lowpass_order"], int) or not 1 <= p["lowpass_order"] <= 8:
+        raise InputError(None, f"lowpass_order must be an integer 1..8, not {p['lowpass_order']!r}")
     return p
 
 
@@ -111,7 +124,7 @@ def ingest(
     info["units"] = {"file_unit": unit, "source": "option" if p["units"] else
                      recording.units_source, "to_metres": scale}
     ch: Channels = prepare_channels(recording, p, scale, info, warnings)
-    t, keep = ch.t, ch.keep
+    t = ch.t
     # --- hand pose ---------------------------------------------------------------------------
     if ch.cluster is not None:
         ref = ch.ref
@@ -151,7 +164,7 @@ def ingest(
     if seg in (None, "none"):
         info["segments"] = {"source": "none"}
     elif seg in ("auto", "speed"):
-        ref_track = trim_ref if trim_ref is not None else None
+        ref_track = position if position is not None else trim_ref
         if ref_track is not None and len(t_out) > 2:
             s = _trim.speed(t_out, ref_track[sl])
             segments = _segment.segments_from_speed(
@@ -176,7 +189,6 @@ def ingest(
     info["warnings"] = warnings
     info["samples"] = len(t_out)
     info["duration_s"] = round(float(t_out[-1] - t_out[0]), 6)
-    del keep
     return Demonstration(
         t=t_out,
         position=cut(position),

@@ -278,40 +278,54 @@ def prepare_channels(
     rate = float(p["rate"] or rate_in)
     f_t = (frames - frames[0]) / rate_in
     snap = rec.rate is not None and np.allclose(t0, f_t, rtol=0, atol=0.01 / rate_in)
+    d = np.diff(t0)
+    uniform_in = snap or (n > 1 and float(np.max(np.abs(d - np.median(d)))) <= 1e-3 / rate_in)
     t_base = f_t if snap else t0
-    resample = not (snap and abs(rate - rate_in) < 1e-9)
+    change_rate = abs(rate - rate_in) > 1e-9 * rate_in
     cutoff = p["lowpass_hz"]
-    if resample and rate < rate_in and (not cutoff or cutoff > 0.4 * rate):
+    if change_rate and rate < rate_in and (not cutoff or cutoff > 0.4 * rate):
         cutoff = 0.4 * rate
         warnings.append(f"downsampling to {rate:g} Hz: low-pass at {cutoff:g} Hz against aliasing")
     if cutoff and not cutoff < rate_in / 2:
-        raise InputError(path, f"low-pass cutoff {cutoff:g} Hz is not below the Nyquist frequency "
-                         f"{rate_in / 2:g} Hz")
+        warnings.append(f"low-pass cutoff {cutoff:g} Hz is not below the Nyquist frequency "
+                        f"{rate_in / 2:g} Hz: not filtered")
+        cutoff = 0.0
     info["lowpass"] = ({"type": "butterworth, zero-phase (sosfiltfilt)", "cutoff_hz": cutoff,
                         "order_per_pass": p["lowpass_order"],
                         "effective_cutoff_hz": round(_filter.effective_cutoff(
                             cutoff, p["lowpass_order"]), 4)} if cutoff else "none")
     info["time_base"] = {"rate_hz": rate, "from": "frame numbers" if snap else "time column",
-                         "resampled": bool(resample)}
+                         "resampled": bool(change_rate or not uniform_in)}
     pieces = _pieces(keep)
     if len(pieces) > 1:
         info["pieces"] = len(pieces)
     every = {**required, **optional}
     out: dict[str, list[np.ndarray]] = {k: [] for k in every}
     t_parts = []
+    origin = float(t_base[0])
+
+    def regrid(tp: np.ndarray, y: np.ndarray, r: float, quat: bool) -> tuple[np.ndarray, ...]:
+        k0 = int(np.ceil((tp[0] - origin) * r - 1e-6))
+        k1 = int(np.floor((tp[-1] - origin) * r + 1e-6))
+        grid = origin + np.arange(k0, k1 + 1) / r
+        if quat:
+            return grid, _filter.resample_quaternions(tp, y, grid)
+        return grid, _filter.resample(tp, y, grid)
+
     for a, b in pieces:
-        tp = t_base[a:b]
-        grid = _filter.uniform_grid(tp, rate) if resample else tp
+        grid = t_base[a:b]
         for k, x in every.items():
-            y = x[a:b]
+            tp, y, quat = t_base[a:b], x[a:b], k in quats
+            if not uniform_in and len(tp) > 1:  # uniform at the input rate first, then filter
+                tp, y = regrid(tp, y, rate_in, quat)
             if cutoff and len(tp) > 1:
                 y = _filter.lowpass(y, rate_in, cutoff, p["lowpass_order"])
-            if k in quats:
-                y = _filter.normalize_quaternions(y)
-                y = _filter.resample_quaternions(tp, y, grid) if resample else y
-            elif resample:
-                y = _filter.resample(tp, y, grid)
+                if quat:
+                    y = _filter.normalize_quaternions(y)
+            if change_rate and len(tp) > 1:
+                tp, y = regrid(tp, y, rate, quat)
             out[k].append(y)
+            grid = tp
         t_parts.append(grid)
     t = np.concatenate(t_parts)
     every = {k: np.concatenate(v) for k, v in out.items()}

@@ -10,7 +10,8 @@ Layout (OpenSim documentation, "Marker (.trc) Files"), tab-separated::
     (an optional blank line)
     1  0.000  x  y  z  ...
 
-Gaps are empty cells (or NaN). Units come from the ``Units`` field.
+Gaps are empty cells (or NaN). Units come from the ``Units`` field (inferred from the magnitudes,
+with a warning, when it is missing).
 """
 
 from __future__ import annotations
@@ -56,7 +57,7 @@ def read_trc(path: str | os.PathLike[str]) -> MarkerRecording:
     keys = [k.strip() for k in lines[1].split("\t")]
     vals = [v.strip() for v in lines[2].split("\t")]
     meta = dict(zip(keys, vals, strict=False))
-    for key in ("DataRate", "NumFrames", "NumMarkers", "Units"):
+    for key in ("DataRate", "NumFrames", "NumMarkers"):
         if key not in meta:
             raise InputError(path, f"line 2: TRC header has no {key} field")
     try:
@@ -68,8 +69,8 @@ def read_trc(path: str | os.PathLike[str]) -> MarkerRecording:
         raise InputError(path, msg) from None
     if not np.isfinite(rate) or rate <= 0:
         raise InputError(path, f"line 3: DataRate must be positive, got {meta['DataRate']!r}")
-    unit = meta["Units"].lower()
-    if unit not in _UNITS:
+    unit = meta.get("Units", "").lower()
+    if unit and unit not in _UNITS:
         raise InputError(path, f"line 3: Units {meta['Units']!r} is not mm, cm or m")
     cols = lines[3].split("\t")
     if len(cols) < 3 or cols[0].strip() != "Frame#" or cols[1].strip() != "Time":
@@ -97,13 +98,19 @@ def read_trc(path: str | os.PathLike[str]) -> MarkerRecording:
     warnings: list[str] = []
     header_frame_count(declared, len(body), warnings, "NumFrames")
     markers = {n: data[:, 2 + 3 * k : 5 + 3 * k] for k, n in enumerate(names)}
+    source = "header"
+    if not unit:
+        from stages.ingest._units import infer_units
+
+        unit, source = infer_units(markers), "inferred"
+        warnings.append(f"no Units field: length unit inferred as {unit!r} from the magnitudes")
     return MarkerRecording(
         path=os.fspath(path),
         t=time - time[0],
         frames=frames,
         markers=markers,
         units=_UNITS[unit],
-        units_source="header",
+        units_source=source,
         rate=rate,
         start_time_ns=0,
         warnings=warnings,

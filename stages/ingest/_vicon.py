@@ -7,7 +7,7 @@ then the section ::
     100                               <- frame rate (Hz)
     ,,Subject:M1,,,Subject:M2,,,...   <- marker names every third column
     Frame,Sub Frame,X,Y,Z,X,Y,Z,...
-    ,,mm,mm,mm,...                    <- units
+    ,,mm,mm,mm,...                    <- units (when missing: inferred from the magnitudes)
     1,0,12.3,45.6,...                 <- one row per frame; empty cells are gaps
 
 The section ends at a blank line or at the end of the file.
@@ -96,31 +96,42 @@ def read_vicon(path: str | os.PathLike[str]) -> MarkerRecording:
     names = unique_marker_names(path, names)
     units_f = [u.strip().lower() for u in units_line.split(",")[2:n_fields]]
     found = {u for u in units_f if u}
-    if not found:
-        raise InputError(path, f"line {ln + 4}: no units line (expected 'mm' under each X,Y,Z)")
-    if len(found) > 1 or next(iter(found)) not in _UNITS:
-        raise InputError(path, f"line {ln + 4}: unsupported or mixed units {sorted(found)}")
-    units = _UNITS[next(iter(found))]
-    body = lines[start + 5 :]
+    first_cell = units_line.split(",")[0].strip()
+    has_units = not first_cell.lstrip("-").isdigit()  # a data row: the units line is missing
+    warnings: list[str] = []
+    if has_units:
+        if not found:
+            raise InputError(path, f"line {ln + 4}: empty units line (expected 'mm' under each "
+                             "X,Y,Z)")
+        if len(found) > 1 or next(iter(found)) not in _UNITS:
+            raise InputError(path, f"line {ln + 4}: unsupported or mixed units {sorted(found)}")
+        units = _UNITS[next(iter(found))]
+    body = lines[start + (5 if has_units else 4) :]
     end = next((i for i, b in enumerate(body) if not b.strip(", \t")), len(body))
     body = body[:end]
     if not body:
         raise InputError(path, "no data rows after the header")
-    data = parse_table(path, body, ln + 5, ",", n_fields)
+    data = parse_table(path, body, ln + (5 if has_units else 4), ",", n_fields)
     frames = check_frames(path, data[:, 0])
     if np.isnan(data[:, 1]).any():
         raise InputError(path, "missing Sub Frame value")
     t = (frames - frames[0]) / rate + (data[:, 1] - data[0, 1]) / rate
     markers = {n: data[:, 2 + 3 * k : 5 + 3 * k] for k, n in enumerate(names)}
+    source = "header"
+    if not has_units:
+        from stages.ingest._units import infer_units
+
+        units, source = infer_units(markers), "inferred"
+        warnings.append(f"no units line: length unit inferred as {units!r} from the magnitudes")
     return MarkerRecording(
         path=os.fspath(path),
         t=t,
         frames=frames,
         markers=markers,
         units=units,
-        units_source="header",
+        units_source=source,
         rate=rate,
         start_time_ns=0,
-        warnings=[],
+        warnings=warnings,
         info={"format": FORMAT, "rate_hz": rate, "first_frame": int(frames[0])},
     )

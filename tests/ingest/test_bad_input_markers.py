@@ -101,6 +101,12 @@ def test_qualisys_corpus(data_dir, tmp_path):
         assert e.value.line().startswith(str(p))
 
 
+def _flip(raw: bytes, at: int, value: int) -> bytes:
+    b = bytearray(raw)
+    b[at] = value
+    return bytes(b)
+
+
 def _bad_link(raw: bytes) -> bytes:
     """The first parameter record's next-record offset made negative (points backwards)."""
     b = bytearray(raw)
@@ -121,6 +127,8 @@ def test_c3d_corpus(data_dir, tmp_path):
         "cut_in_parameters": raw[:825],
         "cut_in_data": raw[: len(raw) - 5000],
         "backward_record_link": _bad_link(raw),
+        # a parameter claiming 71 dimensions made ezc3d hang (found by the property test)
+        "bad_dimensions": _flip(raw, 14195, 71),
     }
     for name, data in cases.items():
         p = tmp_path / f"{name}.c3d"
@@ -128,7 +136,7 @@ def test_c3d_corpus(data_dir, tmp_path):
         with pytest.raises(InputError) as e:
             read_c3d(p)
         assert e.value.line().startswith(str(p)), name
-        if name.startswith(("cut", "backward")):
+        if name.startswith(("cut", "backward", "bad")):
             assert "truncated" in e.value.line() or "corrupt" in e.value.line(), name
 
 
@@ -264,7 +272,7 @@ def samples(data_dir):
             ".trc_src": (c, write_trc)}
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=_HC)
+@settings(database=None, max_examples=60, deadline=None, suppress_health_check=_HC)
 @given(ops=_OPS, ext=st.sampled_from([".csv", ".tsv"]))
 def test_mutated_text_files_never_crash(samples, tmp_path, ops, ext):
     p = tmp_path / f"m{ext}"
@@ -276,7 +284,7 @@ def test_mutated_text_files_never_crash(samples, tmp_path, ops, ext):
         pass
 
 
-@settings(max_examples=25, deadline=None, suppress_health_check=_HC)
+@settings(database=None, max_examples=25, deadline=None, suppress_health_check=_HC)
 @given(ops=_OPS)
 def test_mutated_trc_never_crashes(samples, tmp_path, ops):
     c, write_trc = samples[".trc_src"]
@@ -287,7 +295,7 @@ def test_mutated_trc_never_crashes(samples, tmp_path, ops):
     _check(read_trc, p)
 
 
-@settings(max_examples=25, deadline=None, suppress_health_check=_HC)
+@settings(database=None, max_examples=25, deadline=None, suppress_health_check=_HC)
 @given(ops=st.lists(st.tuples(st.sampled_from([0, 3]), st.integers(0, 2**31),
                               st.integers(0, 255)), min_size=1, max_size=4))
 def test_mutated_c3d_never_crashes(samples, tmp_path, ops):
@@ -296,7 +304,21 @@ def test_mutated_c3d_never_crashes(samples, tmp_path, ops):
     _check(read_c3d, p)
 
 
-@settings(max_examples=30, deadline=None, suppress_health_check=_HC)
+@settings(database=None, max_examples=40, deadline=None, suppress_health_check=_HC)
+@given(flips=st.lists(st.tuples(st.integers(0, 14335), st.integers(0, 255)), min_size=1,
+                      max_size=3))
+def test_mutated_c3d_parameter_section_never_hangs(samples, tmp_path, flips):
+    # the header and parameter blocks (the first 28 x 512 bytes of this file) are where a bad
+    # byte can send a C3D parser astray
+    b = bytearray(samples[".c3d"])
+    for at, value in flips:
+        b[at] = value
+    p = tmp_path / "p.c3d"
+    p.write_bytes(bytes(b))
+    _check(read_c3d, p)
+
+
+@settings(database=None, max_examples=30, deadline=None, suppress_health_check=_HC)
 @given(ops=_OPS)
 def test_mutated_vicon_through_ingest(samples, tmp_path, ops):
     p = tmp_path / "m.csv"

@@ -143,3 +143,35 @@ def test_pose_recording_gap_slerp():
     want = Rotation.from_rotvec(np.outer(t, [0, 0.5, 0])).as_quat()
     np.testing.assert_allclose(d.orientation, want, atol=1e-12)  # slerp of a constant rate
     np.testing.assert_allclose(d.position[:, 0], t, atol=1e-12)
+
+
+def test_jittered_times_resampled_before_filtering():
+    rng = np.random.default_rng(3)
+    t = np.arange(400) / 100 + rng.uniform(-2e-3, 2e-3, 400)
+    t[0] = 0.0
+    pos = np.column_stack([np.sin(t), np.cos(t), t])
+    q = np.tile([0.0, 0.0, 0.0, 1.0], (400, 1))
+    rec = PoseRecording(path="j.csv", t=t, position=pos, orientation=q, rate=None)
+    d = ingest(rec, trim_threshold=0, segments="none")
+    np.testing.assert_allclose(np.diff(d.t), np.median(np.diff(d.t)), atol=1e-12)
+    assert d.info["time_base"]["resampled"]
+    inner = slice(20, -20)  # away from the filter's edge transients
+    tt = d.t[inner]
+    np.testing.assert_allclose(d.position[inner], np.column_stack([np.sin(tt), np.cos(tt), tt]),
+                               atol=1e-4)
+
+
+def test_cutoff_above_nyquist_warns_and_skips():
+    rec, _ = _synthetic(rate=15.0)
+    d = ingest(rec, body="H", trim_threshold=0, segments="none")
+    assert d.info["lowpass"] == "none"
+    assert any("Nyquist" in w for w in d.info["warnings"])
+
+
+@pytest.mark.parametrize("bad", [{"lowpass_hz": -1}, {"lowpass_order": 0}, {"rate": 0},
+                                 {"max_gap": -0.1}, {"trim_threshold": 1.5},
+                                 {"long_gaps": "skip"}, {"gap_fill": "quintic"}, {"nope": 1}])
+def test_bad_parameters(bad):
+    rec, _ = _synthetic()
+    with pytest.raises(InputError, match=next(iter(bad)) if "nope" not in bad else "unknown"):
+        ingest(rec, body="H", **bad)

@@ -66,6 +66,12 @@ def test_metres_and_bad_units(c3d, tmp_path):
     p = tmp_path / "m.trc"
     write_trc(p, c3d.t[:20], sub, 100.0, units="m")
     assert read_trc(p).units == "m"
+    text = p.read_text().splitlines()
+    text[1] = text[1].replace("\tUnits", "")
+    text[2] = text[2].replace("\tm\t", "\t")
+    p.write_text("\n".join(text) + "\n")
+    r = read_trc(p)
+    assert r.units == "m" and r.units_source == "inferred" and r.warnings
     write_trc(p, c3d.t[:20], sub, 100.0, units="furlong")
     with pytest.raises(InputError, match="Units"):
         read_trc(p)

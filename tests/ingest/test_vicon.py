@@ -67,9 +67,14 @@ def test_devices_section_before_trajectories(adl, tmp_path):
     np.testing.assert_array_equal(r.markers["RHAN2"], read_vicon(adl).markers["RHAN2"])
 
 
-def test_missing_units_line_is_an_error(adl, tmp_path):
+def test_missing_units_line_inferred_and_said(adl, tmp_path):
     lines = adl.read_text(encoding="utf-8-sig").splitlines()
     p = tmp_path / "nounits.csv"
     p.write_text("\n".join(lines[:4] + lines[5:]), encoding="utf-8")
+    r = read_vicon(p)
+    assert r.units == "mm" and r.units_source == "inferred"
+    assert any("inferred" in w for w in r.warnings)
+    np.testing.assert_array_equal(r.markers["RHAN1"], read_vicon(adl).markers["RHAN1"])
+    p.write_text("\n".join(lines[:4] + [",,furlong"] + lines[5:]), encoding="utf-8")
     with pytest.raises(InputError, match="line 5"):
         read_vicon(p)
