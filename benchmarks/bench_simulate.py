@@ -10,16 +10,25 @@ Prints, over R repetitions (median, min-max):
 - the end-to-end factor including the planning (DMP rollouts, IK and time scaling);
 - the success metrics of the episode (they are the same every repetition: deterministic).
 
-Optionally the 5x5 bottle grid success rate with ``--grid`` (one DMP fitted to one synthetic
-demonstration, goal changed per position: a stand-in for the LWR-generalized DMPs).
+Optionally the 5x5 bottle grid success rate:
 
-Run: ``.venv/bin/python benchmarks/bench_simulate.py [R] [--grid]``. Goal: >= 10x on 2 cores.
+- ``--grid``: one DMP pair fitted to one synthetic demonstration, goal changed per position;
+- ``--grid-lwr``: DMPs generalized by LWR (``stages.generalize.Generalizer``) from a library of
+  the 5 bundled synthetic right-arm demonstrations (``stages.synth`` -> ingest -> mirror -> fit),
+  task parameter = the reach's end (hand at the bottle, body frame). A robot bottle position is
+  queried at the library's mean task parameter plus the grasp pose's offset from the grid
+  centre (body frame and robot_base share x forward, y left, z up).
+
+Run: ``.venv/bin/python benchmarks/bench_simulate.py [R] [--grid] [--grid-lwr]``.
+Goals: >= 10x real time on 2 cores; >= 90 % of the grid lifted and held.
 """
 
 from __future__ import annotations
 
 import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 from scipy.spatial.transform import Rotation
@@ -52,6 +61,49 @@ def synthetic_primitives() -> dict[str, CartesianDMP]:
     }
 
 
+def lwr_primitives_for(workdir: Path):
+    """A ``primitives_for(xy)`` of LWR-generalized reach and lift DMPs (see module docstring)."""
+    from dmp import model_from_params
+    from stages.fit import fit
+    from stages.generalize import Generalizer
+    from stages.ingest import ingest_file
+    from stages.mirror import mirror
+    from stages.simulate import build_scene, grasp_pose
+    from stages.simulate._scene import tcp_pose
+    from stages.synth import write_synthetic
+
+    write_synthetic(workdir, arms=("right",))
+    params: dict[str, list] = {"reach": [], "lift": []}
+    X = []
+    for csv in sorted(workdir.glob("synth_right_??.csv")):
+        demo = mirror(ingest_file(csv, body="RHAN"))
+        res = fit(demo)
+        pose = {p.label: p.model for p in res.primitives if p.group == "pose"}
+        X.append(pose["reach"].get_params()["goal"])
+        for label in params:
+            params[label].append(pose[label].get_params())
+    X = np.asarray(X)
+    gens = {k: Generalizer(task_slice=slice(0, 3)).fit(X, v) for k, v in params.items()}
+    p0, _ = tcp_pose(build_scene())
+    centre = grasp_pose(SceneParams(bottle_xy=(float(GRID_X[2]), float(GRID_Y[2]))), p0)[0]
+
+    def primitives_for(xy):
+        pg = grasp_pose(SceneParams(bottle_xy=xy), p0)[0]
+        xq = X.mean(axis=0) + (pg - centre)
+        return {k: model_from_params(g.predict(xq)) for k, g in gens.items()}
+
+    return primitives_for, X
+
+
+def _print_grid(title: str, g) -> None:
+    print(f"{title}: x {GRID_X.round(3).tolist()} y {GRID_Y.round(3).tolist()}: "
+          f"success {g.success_rate:.0%} ({sum(g.success)}/{len(g.success)})")
+    for xy, ok, m, e in zip(g.positions, g.success, g.metrics, g.errors, strict=True):
+        what = e or (f"lifted {m['lifted_height_m']:.3f} m, slip {m['slip_mm']:.1f} mm, "
+                     f"RMS {m['tracking_rms_mm']:.2f} mm")
+        print(f"  ({xy[0]:.3f}, {xy[1]:+.3f}) {'ok  ' if ok else 'FAIL'} {what}")
+
+
 def main(argv: list[str]) -> None:
     reps = int(argv[0]) if argv and argv[0].isdigit() else 3
     prims = synthetic_primitives()
@@ -73,13 +125,14 @@ def main(argv: list[str]) -> None:
               "tracking_rms_deg", "max_joint_speed_ratio", "success"):
         print(f"  {k:24s} {metrics[k]:.4f}")
     if "--grid" in argv:
-        g = run_grid(lambda xy: prims, GRID_X, GRID_Y)
-        print(f"5x5 grid x {GRID_X.round(3).tolist()} y {GRID_Y.round(3).tolist()}: "
-              f"success {g.success_rate:.0%} ({sum(g.success)}/{len(g.success)})")
-        for xy, ok, m, e in zip(g.positions, g.success, g.metrics, g.errors, strict=True):
-            what = e or (f"lifted {m['lifted_height_m']:.3f} m, slip {m['slip_mm']:.1f} mm, "
-                         f"RMS {m['tracking_rms_mm']:.2f} mm")
-            print(f"  ({xy[0]:.3f}, {xy[1]:+.3f}) {'ok  ' if ok else 'FAIL'} {what}")
+        _print_grid("5x5 grid, one synthetic DMP pair with goal change",
+                    run_grid(lambda xy: prims, GRID_X, GRID_Y))
+    if "--grid-lwr" in argv:
+        with tempfile.TemporaryDirectory() as tmp:
+            primitives_for, X = lwr_primitives_for(Path(tmp))
+        print(f"LWR library: {len(X)} synthetic demonstrations, reach ends (body frame) "
+              f"{X.round(3).tolist()}")
+        _print_grid("5x5 grid, LWR-generalized DMPs", run_grid(primitives_for, GRID_X, GRID_Y))
 
 
 if __name__ == "__main__":
