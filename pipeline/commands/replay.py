@@ -49,10 +49,16 @@ def check(sim_path: str, input_path: str | None = None) -> str:
         raise InputError(os.fspath(src), f"is not the input the log was made from "
                          f"(sha256 differs from the provenance's {rec['sha256'][:12]}...)")
     params = dict(prov.params)
+    rendered = bool(params.get("render"))
+    # camera frames are not states (and not compared): no need to draw them again
+    params["render"] = False
     with tempfile.TemporaryDirectory(prefix="imitate-replay-") as tmp:
         again = Path(tmp) / sim.name
         run_step("simulate", [src], again, params)
-        return _compare(sim_path, reader, LogReader(again))
+        line = _compare(sim_path, reader, LogReader(again))
+        if not rendered and again.read_bytes() == sim.read_bytes():
+            line += "; the whole file is byte-identical"
+        return line
 
 
 def _compare(name: str, a, b) -> str:

@@ -72,7 +72,8 @@ def test_same_input_same_bytes(runs):
 def test_replay_check_bit_identical(runs, capsys):
     capsys.readouterr()
     assert imitate("replay", runs / "sim.mcap", "--check") == 0
-    assert "bit-identical" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "bit-identical" in out and "whole file is byte-identical" in out
 
 
 def test_replay_check_detects_a_changed_state(runs, capsys):
