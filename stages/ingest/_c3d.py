@@ -9,6 +9,7 @@ NaN is a gap. A file without ``POINT:UNITS`` gets its unit inferred from the mag
 from __future__ import annotations
 
 import os
+from typing import Any
 
 import numpy as np
 
@@ -17,6 +18,7 @@ from stages.ingest._checks import check_frames, unique_marker_names
 from stages.ingest._raw import MarkerRecording
 
 FORMAT = "c3d"
+TIMEOUT_S = 120.0  # longest a C3D parse may take before the file counts as corrupt
 _UNITS = {"mm": "mm", "cm": "cm", "m": "m", "millimeters": "mm", "meters": "m"}
 
 
@@ -97,6 +99,75 @@ def _check_parameter(path: str | os.PathLike[str], data: bytes, at: int, end: in
                          "record)")
 
 
+def _ezc3d_version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("ezc3d")
+    except PackageNotFoundError:
+        return "unknown"
+
+
+def _parse(path: str) -> dict[str, Any] | str:
+    """ezc3d's view of the file: the arrays and parameters used, or an error message."""
+    import ezc3d
+
+    try:
+        c = ezc3d.c3d(path, extract_forceplat_data=False)
+        point = c["parameters"]["POINT"]
+        labels = list(_value(point, "LABELS") or [])
+        for extra in ("LABELS2", "LABELS3", "LABELS4"):
+            labels += list(_value(point, extra) or [])
+        return {
+            "points": np.asarray(c["data"]["points"], dtype=float),
+            "residuals": np.asarray(c["data"]["meta_points"]["residuals"], dtype=float),
+            "labels": [str(v) for v in labels],
+            "rate": _value(point, "RATE"),
+            "units": _value(point, "UNITS"),
+            "first": int(c["header"]["points"]["first_frame"]),
+        }
+    except (RuntimeError, ValueError, KeyError, IndexError, TypeError, OSError, MemoryError) as e:
+        msg = str(e).splitlines()[0][:80] if str(e) else type(e).__name__
+        return f"not a readable C3D file: {msg}"
+
+
+def _child(path: str, conn: Any) -> None:  # pragma: no cover - runs in the forked process
+    try:
+        conn.send(_parse(path))
+    finally:
+        conn.close()
+
+
+def _parse_isolated(path: str | os.PathLike[str], timeout: float = TIMEOUT_S) -> dict | str:
+    """:func:`_parse` in a forked child process, so that a crash or a hang inside ezc3d (a C++
+    library: some corrupt parameter sections make it segfault or loop) becomes an InputError
+    instead of killing the caller. Without ``fork`` (not POSIX) it runs in-process.
+    """
+    import multiprocessing as mp
+
+    if "fork" not in mp.get_all_start_methods():
+        return _parse(os.fspath(path))
+    ctx = mp.get_context("fork")
+    recv, send = ctx.Pipe(duplex=False)
+    proc = ctx.Process(target=_child, args=(os.fspath(path), send), daemon=True)
+    proc.start()
+    send.close()
+    result: dict | str
+    try:
+        if recv.poll(timeout):
+            result = recv.recv()
+        else:
+            result = f"C3D parser did not finish within {timeout:g} s (corrupt file?)"
+    except (EOFError, OSError):
+        result = "corrupt C3D file: the C3D parser (ezc3d) crashed on it"
+    finally:
+        recv.close()
+        if proc.is_alive():
+            proc.kill()
+        proc.join()
+    return result
+
+
 def _value(group: dict, key: str) -> object:
     entry = group.get(key)
     return None if entry is None else entry.get("value")
@@ -124,23 +195,12 @@ def read_c3d(path: str | os.PathLike[str]) -> MarkerRecording:
     if not sniff_c3d(data[:512]):
         raise InputError(path, "not a C3D file (no 0x50 key in the first block)")
     _check_structure(path, data)
-    import ezc3d
-
-    try:
-        c = ezc3d.c3d(os.fspath(path), extract_forceplat_data=False)
-        points = np.asarray(c["data"]["points"], dtype=float)
-        residuals = np.asarray(c["data"]["meta_points"]["residuals"], dtype=float)
-        params = c["parameters"]
-        point = params["POINT"]
-        labels = list(_value(point, "LABELS") or [])
-        for extra in ("LABELS2", "LABELS3", "LABELS4"):
-            labels += list(_value(point, extra) or [])
-        rate_v = _value(point, "RATE")
-        units_v = _value(point, "UNITS")
-        first = int(c["header"]["points"]["first_frame"])
-    except (RuntimeError, ValueError, KeyError, IndexError, TypeError, OSError, MemoryError) as e:
-        msg = str(e).splitlines()[0][:80] if str(e) else type(e).__name__
-        raise InputError(path, f"not a readable C3D file: {msg}") from None
+    parsed = _parse_isolated(path)
+    if isinstance(parsed, str):
+        raise InputError(path, parsed)
+    points, residuals, labels, rate_v, units_v, first = (
+        parsed[k] for k in ("points", "residuals", "labels", "rate", "units", "first")
+    )
     if points.ndim != 3 or points.shape[0] < 3 or points.shape[1] == 0 or points.shape[2] == 0:
         raise InputError(path, "C3D file has no 3D points")
     n = points.shape[1]
@@ -183,5 +243,5 @@ def read_c3d(path: str | os.PathLike[str]) -> MarkerRecording:
         start_time_ns=0,
         warnings=warnings,
         info={"format": FORMAT, "rate_hz": rate, "first_frame": int(frames[0]),
-              "reader": f"ezc3d {getattr(ezc3d, '__version__', '')}".strip()},
+              "reader": f"ezc3d {_ezc3d_version()}"},
     )

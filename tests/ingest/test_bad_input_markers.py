@@ -140,6 +140,17 @@ def test_c3d_corpus(data_dir, tmp_path):
             assert "truncated" in e.value.line() or "corrupt" in e.value.line(), name
 
 
+def test_c3d_files_that_crashed_ezc3d(data_dir, tmp_path):
+    # byte flips found by the property test that made ezc3d segfault (a parameter renamed, a
+    # parameter turned into a group): the parse runs in a child process, so they can only end
+    # in an InputError (or, with a fixed ezc3d, a successful read)
+    raw = (data_dir / C3D).read_bytes()
+    for at, value in ((14062, 0o335), (8136, 0o370)):
+        p = tmp_path / f"flip{at}.c3d"
+        p.write_bytes(_flip(raw, at, value))
+        _check(read_c3d, p)
+
+
 def test_missing_and_empty_markers_named(data_dir):
     path = data_dir / VICON
     with pytest.raises(InputError, match=r"no markers with the prefix 'XHAN'.*RHAN1"):

@@ -67,6 +67,33 @@ def test_dispatch_to_mcap_reader(tmp_path):
     np.testing.assert_allclose(d.position, P, atol=1e-12)
 
 
+@pytest.mark.skipif(importlib.util.find_spec("stages.ingest._bag") is None,
+                    reason="bag reader (issue 3 part B) not landed")
+def test_dispatch_to_ros2_bag_directory(tmp_path):
+    from rosbags.rosbag2 import Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    st = get_typestore(Stores.ROS2_HUMBLE)
+    ty = st.types
+    bag = tmp_path / "bag"
+    with Writer(bag, version=8) as w:
+        conn = w.add_connection("/hand", "geometry_msgs/msg/PoseStamped", typestore=st)
+        for k in range(30):
+            ns = k * 10_000_000
+            msg = ty["geometry_msgs/msg/PoseStamped"](
+                header=ty["std_msgs/msg/Header"](
+                    stamp=ty["builtin_interfaces/msg/Time"](sec=0, nanosec=ns), frame_id="world"),
+                pose=ty["geometry_msgs/msg/Pose"](
+                    position=ty["geometry_msgs/msg/Point"](x=k * 0.01, y=0.0, z=0.0),
+                    orientation=ty["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0)))
+            w.write(conn, ns, st.serialize_cdr(msg, "geometry_msgs/msg/PoseStamped"))
+    assert detect_format(bag) == "bag"
+    d = ingest_file(bag, body="/hand", trim_threshold=0, lowpass_hz=0, segments="none")
+    np.testing.assert_allclose(d.position[:, 0], np.arange(30) * 0.01, atol=1e-12)
+    with pytest.raises(InputError, match="not a vicon-csv file.*bag"):
+        read_recording(bag, "vicon-csv")
+
+
 @pytest.mark.parametrize("fmt", ["c3d", "trc", "qualisys-tsv", "bvh"])
 def test_wrong_explicit_format(data_dir, fmt):
     with pytest.raises(InputError, match=f"not a {fmt} file.*vicon-csv"):

@@ -75,6 +75,6 @@ def test_missing_units_line_inferred_and_said(adl, tmp_path):
     assert r.units == "mm" and r.units_source == "inferred"
     assert any("inferred" in w for w in r.warnings)
     np.testing.assert_array_equal(r.markers["RHAN1"], read_vicon(adl).markers["RHAN1"])
-    p.write_text("\n".join(lines[:4] + [",,furlong"] + lines[5:]), encoding="utf-8")
+    p.write_text("\n".join([*lines[:4], ",,furlong", *lines[5:]]), encoding="utf-8")
     with pytest.raises(InputError, match="line 5"):
         read_vicon(p)
