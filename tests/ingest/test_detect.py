@@ -90,7 +90,7 @@ def test_dispatch_to_ros2_bag_directory(tmp_path):
     assert detect_format(bag) == "bag"
     d = ingest_file(bag, body="/hand", trim_threshold=0, lowpass_hz=0, segments="none")
     np.testing.assert_allclose(d.position[:, 0], np.arange(30) * 0.01, atol=1e-12)
-    with pytest.raises(InputError, match="not a vicon-csv file.*bag"):
+    with pytest.raises(InputError, match=r"not a vicon-csv file.*bag"):
         read_recording(bag, "vicon-csv")
 
 
