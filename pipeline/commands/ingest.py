@@ -64,6 +64,12 @@ def command(source: str, output: str, object_: str | None, **options: object) ->
     movement's onset/offset and segmented. Every decision is recorded in the provenance.
     """
     options["object"] = object_
+    scale = options.get("scale")
+    if isinstance(scale, str):
+        try:
+            options["scale"] = float(scale)  # metres per unit; else a unit name
+        except ValueError:
+            pass
     if not options["lowpass_hz"]:
         options["lowpass_hz"] = 0.0
     echo_summary(run_step("ingest", [source], output, options))

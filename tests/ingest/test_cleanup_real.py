@@ -101,3 +101,31 @@ def test_deterministic(data_dir):
     a, b = ingest_file(path), ingest_file(path)
     np.testing.assert_array_equal(a.position, b.position)
     assert a.info == b.info
+
+
+def test_drinking_hand_rotation(data_dir):
+    from scipy.spatial.transform import Rotation
+
+    # data README: "the hand turns by up to about 105-120 degrees during drinking"
+    for trial in ("ADL001DR1", "ADL001DL1"):
+        d = ingest_file(data_dir / "ue_adl" / f"{trial}.csv", segments="none")
+        q = Rotation.from_quat(d.orientation)
+        turn = np.degrees((q * q[0].inv()).magnitude().max())
+        assert 95 < turn < 135, (trial, turn)
+        assert np.all(np.einsum("ij,ij->i", d.orientation[1:], d.orientation[:-1]) > 0)
+
+
+def test_explicit_cluster_and_position_marker(data_dir):
+    path = data_dir / "vmci_pnp" / "subject1_run1.tsv"
+    auto = ingest_file(path, segments="none")
+    named = ingest_file(path, markers="Hand top,Hand right,Hand left", segments="none")
+    np.testing.assert_array_equal(auto.position, named.position)
+    top = ingest_file(path, markers="Hand top,Hand right,Hand left", position_marker="Hand top",
+                      segments="none", trim_threshold=0)
+    raw = read_qualisys(path).markers["Hand top"] / 1000
+    # the fitted place of the marker in the rigid cluster: off by about the cluster's fit
+    # residual (0.23 mm RMS in this file) and the 10 Hz low-pass
+    err = np.linalg.norm(top.position - raw, axis=1)
+    assert np.median(err) < 0.5e-3
+    centroid = ingest_file(path, segments="none", trim_threshold=0).position
+    assert np.median(np.linalg.norm(centroid - raw, axis=1)) > 1e-2  # centimetres away
