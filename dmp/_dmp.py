@@ -339,6 +339,16 @@ class DMP:
                 Wc[scale == 0] = 0.0
             if self.formulation == "ijspeert2013":
                 bad = scale == 0
+                rng = np.ptp(Yc, axis=1)  # (c, d) motion range
+                near = ~bad & (np.abs(scale) < 1e-3 * rng)
+                if near.any():
+                    warnings.warn(
+                        "ijspeert2013: |goal - start| < 0.1 % of the motion range in some "
+                        "dimension; the weights grow like 1 / (g - y0) and any goal change is "
+                        "amplified; use hoffmann2009",
+                        RuntimeWarning,
+                        stacklevel=2,
+                    )
                 if bad.any():
                     warnings.warn(
                         "ijspeert2013: goal == start in some dimension; the (g - y0) scaling "

@@ -245,7 +245,9 @@ class OrientationDMP:
         """
         if not dt > 0:
             raise ValueError(f"dt must be > 0, got {dt}")
-        tau = self._lin._tau(tau, duration) if duration is None else self.duration / duration
+        if duration is not None and not duration > 0:
+            raise ValueError(f"duration must be > 0, got {duration}")
+        tau = self._lin._tau(tau, None) if duration is None else self.duration / duration
         q0 = _quat_arg(start, self.q0, "start")
         qg = _quat_arg(goal, self.goal, "goal")
         k = tau / self.duration

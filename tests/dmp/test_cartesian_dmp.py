@@ -82,6 +82,7 @@ def test_closed_loop_step_matches_rollout(pose_demo):
     assert angle_between(st.orientation.q, Q1[-1]) < 1e-12
 
 
+@pytest.mark.filterwarnings("ignore:ijspeert2013:RuntimeWarning")  # y returns to its start
 def test_parameters_round_trip_exactly(pose_demo):
     t, P, Q = pose_demo
     c = CartesianDMP(25, formulation="ijspeert2013").fit(t, P, Q)

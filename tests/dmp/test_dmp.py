@@ -164,7 +164,8 @@ def test_g_equals_y0_stable_with_hoffmann_degenerate_with_seed_scaling():
     assert np.abs(s.rollout(dt=0.002)[1] - Y).max() > 0.09  # the bump is lost
     # nearly degenerate: weights ~ 1 / (g - y0) and a 1 cm goal change is amplified
     Y3 = Y + 1e-6 * t[:, None]
-    s3 = DMP(1, 50, formulation="ijspeert2013").fit(t, Y3)
+    with pytest.warns(RuntimeWarning, match="amplified"):
+        s3 = DMP(1, 50, formulation="ijspeert2013").fit(t, Y3)
     _, far = s3.rollout(dt=0.002, goal=s3.goal + 0.01)
     assert np.abs(far - Y3).max() > 100.0  # the bump scaled by 1e4
     h3 = DMP(1, 50).fit(t, Y3)
