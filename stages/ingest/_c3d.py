@@ -132,6 +132,9 @@ def _parse(path: str) -> dict[str, Any] | str:
 
 
 def _child(path: str, conn: Any) -> None:  # pragma: no cover - runs in the forked process
+    import faulthandler
+
+    faulthandler.disable()  # a crash here is expected and reported by the parent, quietly
     try:
         conn.send(_parse(path))
     finally:

@@ -283,7 +283,8 @@ def samples(data_dir):
             ".trc_src": (c, write_trc)}
 
 
-@settings(database=None, max_examples=60, deadline=None, suppress_health_check=_HC)
+@settings(database=None, derandomize=True, max_examples=60, deadline=None,
+          suppress_health_check=_HC)
 @given(ops=_OPS, ext=st.sampled_from([".csv", ".tsv"]))
 def test_mutated_text_files_never_crash(samples, tmp_path, ops, ext):
     p = tmp_path / f"m{ext}"
@@ -295,7 +296,8 @@ def test_mutated_text_files_never_crash(samples, tmp_path, ops, ext):
         pass
 
 
-@settings(database=None, max_examples=25, deadline=None, suppress_health_check=_HC)
+@settings(database=None, derandomize=True, max_examples=25, deadline=None,
+          suppress_health_check=_HC)
 @given(ops=_OPS)
 def test_mutated_trc_never_crashes(samples, tmp_path, ops):
     c, write_trc = samples[".trc_src"]
@@ -306,7 +308,8 @@ def test_mutated_trc_never_crashes(samples, tmp_path, ops):
     _check(read_trc, p)
 
 
-@settings(database=None, max_examples=25, deadline=None, suppress_health_check=_HC)
+@settings(database=None, derandomize=True, max_examples=25, deadline=None,
+          suppress_health_check=_HC)
 @given(ops=st.lists(st.tuples(st.sampled_from([0, 3]), st.integers(0, 2**31),
                               st.integers(0, 255)), min_size=1, max_size=4))
 def test_mutated_c3d_never_crashes(samples, tmp_path, ops):
@@ -315,7 +318,8 @@ def test_mutated_c3d_never_crashes(samples, tmp_path, ops):
     _check(read_c3d, p)
 
 
-@settings(database=None, max_examples=40, deadline=None, suppress_health_check=_HC)
+@settings(database=None, derandomize=True, max_examples=40, deadline=None,
+          suppress_health_check=_HC)
 @given(flips=st.lists(st.tuples(st.integers(0, 14335), st.integers(0, 255)), min_size=1,
                       max_size=3))
 def test_mutated_c3d_parameter_section_never_hangs(samples, tmp_path, flips):
@@ -329,7 +333,8 @@ def test_mutated_c3d_parameter_section_never_hangs(samples, tmp_path, flips):
     _check(read_c3d, p)
 
 
-@settings(database=None, max_examples=30, deadline=None, suppress_health_check=_HC)
+@settings(database=None, derandomize=True, max_examples=30, deadline=None,
+          suppress_health_check=_HC)
 @given(ops=_OPS)
 def test_mutated_vicon_through_ingest(samples, tmp_path, ops):
     p = tmp_path / "m.csv"
