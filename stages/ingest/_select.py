@@ -22,7 +22,7 @@ from stages.errors import InputError
 _SEP = re.compile(r"[ _:\-.]")
 _TORSO = re.compile(
     r"^(STRN|STER\w*|CLAV\w*|C7|T1|T8|T10|XIPH\w*|ACRO\w*|[RL]SHO\d*|[RL]ASI\w*|"
-    r".*back.*|.*shoulder.*|.*elbow.*|.*spine.*|neck|head|hips|.*clavicle.*)$",
+    r"back([ _].*)?|.*shoulder.*|.*elbow.*|spine\w*|neck|head|hips|.*clavicle.*)$",
     re.IGNORECASE,
 )
 _THUMB = re.compile(r"^([RL]?)(thumb[ _]?tip|thumb|thum|thm)$", re.IGNORECASE)

@@ -6,6 +6,7 @@ real files to every marker reader: success or InputError, never another exceptio
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -163,6 +164,26 @@ def test_missing_and_empty_markers_named(data_dir):
         ingest_file(path, markers="RHAN1,RHAN2")
     with pytest.raises(InputError, match=r"no position marker 'TOP'"):
         ingest_file(path, position_marker="TOP")
+
+
+def test_bad_label_files(data_dir, tmp_path):
+    path = data_dir / QTM
+    cases = {
+        "notjson.json": ("[{", "not a JSON segment label file"),
+        "empty.json": ("[]", "non-empty list"),
+        "nolabel.json": ('[{"start index": 700, "end index": 720}]', "no label"),
+        "noframe.json": ('[{"label": "a", "end index": 720}]', "start/end frame"),
+        "backwards.json": ('[{"label": "a", "start index": 720, "end index": 700}]',
+                           "before"),
+        "outside.json": ('[{"label": "a", "start index": 1, "end index": 700}]',
+                         "frame 1 is not in the recording (frames 625..1098)"),
+    }
+    for name, (text, msg) in cases.items():
+        p = tmp_path / name
+        p.write_text(text)
+        with pytest.raises(InputError, match=re.escape(msg)) as e:
+            ingest_file(path, segments=str(p))
+        assert e.value.path == str(p)
 
 
 def test_not_what_format_says(data_dir):

@@ -175,3 +175,16 @@ def test_bad_parameters(bad):
     rec, _ = _synthetic()
     with pytest.raises(InputError, match=next(iter(bad)) if "nope" not in bad else "unknown"):
         ingest(rec, body="H", **bad)
+
+
+def test_segments_at_speed_minima():
+    from stages.ingest._segment import segments_from_speed
+
+    t = np.arange(300) / 100
+    # two bell-shaped sub-movements, the speed minimum between them at t = 1.2 s
+    s = np.exp(-((t - 0.6) / 0.2) ** 2) + 0.8 * np.exp(-((t - 2.0) / 0.3) ** 2)
+    segs = segments_from_speed(t, s)
+    assert [g.label for g in segs] == ["movement_1", "movement_2"]
+    k = np.argmin(s[(t > 0.6) & (t < 2.0)]) + np.flatnonzero(t > 0.6)[0]
+    assert segs[0].end == pytest.approx(t[k]) and segs[1].start == pytest.approx(t[k])
+    assert segs[0].start == 0.0 and segs[1].end == pytest.approx(t[-1])
