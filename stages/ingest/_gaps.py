@@ -9,10 +9,13 @@ them off. Longer interior gaps are reported to the caller, which errs or cuts th
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 from scipy.interpolate import CubicSpline
+
+from stages.errors import InputError
 
 
 @dataclass(frozen=True)
@@ -72,3 +75,54 @@ def fill(t: np.ndarray, x: np.ndarray, gaps: list[Gap], method: str = "cubic") -
         for j in range(flat.shape[1]):
             flat[idx, j] = np.interp(t[idx], tv, xv[:, j])
     return flat.reshape(x.shape)
+
+
+def expand_missing_frames(rec: Any, max_factor: float = 10.0) -> tuple[Any, int]:
+    """A recording whose frame numbers skip some frames, with NaN rows (gaps) for the skipped.
+
+    A file that leaves out the rows of frames where nothing was seen (frame numbers 1, 2, 5, ...)
+    has gaps in time, not a changed rate; the rows are put back as gaps so that gap filling and
+    the uniform-rate filter see them. Works on :class:`MarkerRecording` and
+    :class:`PoseRecording` (needs ``frames`` and ``rate``).
+
+    Returns
+    -------
+    (recording, number of frames added)
+
+    Raises
+    ------
+    InputError
+        The frame numbers jump so far that the recording would grow more than ``max_factor``
+        times (a corrupt frame number, not missing rows).
+    """
+    frames = getattr(rec, "frames", None)
+    if frames is None or rec.rate is None or len(frames) < 2:
+        return rec, 0
+    frames = np.asarray(frames, dtype=np.int64)
+    step = np.diff(frames)
+    if np.all(step == 1):
+        return rec, 0
+    total = int(frames[-1] - frames[0] + 1)
+    if total > max_factor * len(frames) + 1000:
+        k = int(np.argmax(step))
+        raise InputError(rec.path, f"frame numbers jump from {frames[k]} to {frames[k + 1]}")
+    idx = frames - frames[0]
+
+    def grow(a: Any) -> Any:
+        if a is None:
+            return None
+        a = np.asarray(a, dtype=float)
+        out = np.full((total, *a.shape[1:]), np.nan)
+        out[idx] = a
+        return out
+
+    full = np.arange(frames[0], frames[-1] + 1, dtype=np.int64)
+    changes: dict[str, Any] = {
+        "t": (full - full[0]) / rec.rate + float(np.asarray(rec.t)[0]),
+        "frames": full,
+        "markers": {k: grow(v) for k, v in rec.markers.items()},
+    }
+    for name in ("position", "orientation", "joints"):
+        if hasattr(rec, name):
+            changes[name] = grow(getattr(rec, name))
+    return replace(rec, **changes), total - len(frames)

@@ -148,6 +148,9 @@ def prepare_channels(
 ) -> Channels:
     """Select, gap-fill, filter and put on a uniform time base every channel of a recording."""
     path = rec.path
+    rec, added = _gaps.expand_missing_frames(rec)
+    if added:
+        warnings.append(f"{added} frame numbers missing from the file: treated as gaps")
     t0 = np.asarray(rec.t, dtype=float)
     n = len(t0)
     frames = (np.asarray(rec.frames) if rec.frames is not None else np.arange(1, n + 1))
@@ -219,7 +222,11 @@ def prepare_channels(
     else:
         if rec.position is not None:
             required["position"] = np.asarray(rec.position, dtype=float) * scale
-            q = np.asarray(rec.orientation, dtype=float)
+            if rec.orientation is None:
+                q = np.tile([0.0, 0.0, 0.0, 1.0], (n, 1))
+                warnings.append("the recording has no orientation: identity used")
+            else:
+                q = np.asarray(rec.orientation, dtype=float)
             required["orientation"] = _filter.quaternion_continuity(q)
             quats.add("orientation")
         if rec.joints is not None:

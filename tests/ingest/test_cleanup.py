@@ -188,3 +188,21 @@ def test_segments_at_speed_minima():
     k = np.argmin(s[(t > 0.6) & (t < 2.0)]) + np.flatnonzero(t > 0.6)[0]
     assert segs[0].end == pytest.approx(t[k]) and segs[1].start == pytest.approx(t[k])
     assert segs[0].start == 0.0 and segs[1].end == pytest.approx(t[-1])
+
+
+def test_missing_frame_rows_are_gaps():
+    rec, p = _synthetic()
+    keep = np.ones(300, dtype=bool)
+    keep[[120, 121, 122, 200]] = False  # rows left out of the file
+    rec.t, rec.frames = rec.t[keep], rec.frames[keep]
+    rec.markers = {k: v[keep] for k, v in rec.markers.items()}
+    d = ingest(rec, body="H", trim_threshold=0, lowpass_hz=0, segments="none")
+    assert d.n_samples == 300
+    np.testing.assert_allclose(np.diff(d.t), 0.01, atol=1e-12)
+    np.testing.assert_allclose(d.position, p + np.array([0, 0, 5 / 3000]), atol=1e-5)
+    assert any("4 frame numbers missing" in w for w in d.info["warnings"])
+    assert d.info["gaps"]["filled"] == 6  # two gaps in each of the three markers
+    rec.frames = rec.frames.copy()
+    rec.frames[-1] = 10**9
+    with pytest.raises(InputError, match="frame numbers jump"):
+        ingest(rec, body="H")
