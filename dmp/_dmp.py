@@ -21,7 +21,9 @@ reproduces ``g = y0`` motions and a new goal only adds a smooth correction.
 
 Integration: exact discretization of the linear transformation system with the forcing term held
 piecewise-linear over a step (``dmp._spring_damper``); open loop on a uniform grid in one filter
-call, closed loop by :meth:`DMP.step`.
+call, closed loop by :meth:`DMP.step`. Steps longer than ``H_MAX = 1/1000`` of the movement are
+split into equal substeps (and the trajectory-level fit uses the same internal grid), so the
+model is the continuous-time DMP, sampled at whatever ``dt`` (hold error O(h^2) at h <= H_MAX).
 
 Fitting (``method``): ``"trajectory"`` (default) solves ridge-regularized least squares for the
 weights against the demonstrated *positions*, using that the exactly discretized rollout is
@@ -76,6 +78,9 @@ from dmp._derivatives import is_uniform, local_polynomial
 from dmp._forcing_term import basis_matrix, centers, gaussians, widths
 
 FORMULATIONS = ("hoffmann2009", "ijspeert2013")
+#: longest integration step in normalized time (1000 steps per movement): a coarser output
+#: ``dt`` is integrated in equal substeps, so the model is the continuous-time DMP whatever dt
+H_MAX = 1.0 / 1000.0
 _DESIGN_CACHE: dict[tuple, dict[str, Any]] = {}
 METHODS = ("trajectory", "ridge", "lwr")
 
@@ -93,6 +98,12 @@ class DMPState:
     yd: np.ndarray
     y0: np.ndarray
     goal: np.ndarray
+
+
+def _substeps(h: float) -> int:
+    """Equal substeps that make a step of ``h`` no longer than :data:`H_MAX` (5 % slack, so a
+    1000-sample demonstration, h = 1/999, is not split in two)."""
+    return max(1, math.ceil(h / H_MAX - 0.05))
 
 
 class DMP:
@@ -375,9 +386,15 @@ class DMP:
         out: dict[str, Any] = {"x": x, "Phi": Phi}
         if self.method == "trajectory":
             n = s.size
+            # responses of the continuous-time model: simulated on the rollout's internal grid
+            # (<= H_MAX, an integer number of substeps per sample) and sampled at the samples
+            m = _substeps(1.0 / (n - 1))
+            nf = (n - 1) * m + 1
+            xf = phase(np.arange(nf) / (nf - 1), self.alpha_x)
+            Phif = Phi if m == 1 else basis_matrix(xf, self.centers, self.widths)
             R = sd.response_operator(
-                self.K, self.D, 1.0 / (n - 1), np.column_stack([np.ones(n), x, Phi])
-            )
+                self.K, self.D, 1.0 / (nf - 1), np.column_stack([np.ones(nf), xf, Phif])
+            )[::m]
             E = sd.expm_free(self.K, self.D, s)
             out.update(e00=E[:, 0, 0].copy(), e01=E[:, 0, 1].copy(), r1=R[:, 0], rx=R[:, 1])
             M = R[:, 2:]
@@ -385,7 +402,9 @@ class DMP:
             M = Phi
         G = M.T @ M
         G[np.diag_indices_from(G)] += self.regularization * np.trace(G) / G.shape[0]
-        Pm = cho_solve(cho_factor(G), M.T)  # (N, n): weights = Pm @ target
+        # (N, n): weights = Pm @ target; G^-1 (Cholesky, N right-hand sides) times M^T is 3x
+        # faster than triangular solves with n right-hand sides and as accurate for SPD G
+        Pm = cho_solve(cho_factor(G), np.eye(G.shape[0])) @ M.T
 
         def solve(target: np.ndarray) -> np.ndarray:
             """Weights (c, d, N) for targets (c, n, d)."""
@@ -461,9 +480,12 @@ class DMP:
         n = math.ceil(self.duration / tau / dt - 1e-9) + 1
         t = np.arange(n) * dt
         h = dt * scale_t
-        s = np.arange(n) * h
-        u = self._input(s, y0, g, self.weights, grid=(n, h))
-        Y, V = sd.simulate_uniform(self.K, self.D, h, np.vstack([y0, v0]), u)
+        m = _substeps(h)
+        nf, hf = (n - 1) * m + 1, h / m
+        u = self._input(np.arange(nf) * hf, y0, g, self.weights, grid=(nf, hf))
+        Y, V = sd.simulate_uniform(self.K, self.D, hf, np.vstack([y0, v0]), u)
+        if m > 1:
+            Y, V = Y[::m], V[::m]
         if return_velocity:
             return t, Y, V * scale_t
         return t, Y
@@ -493,11 +515,14 @@ class DMP:
             raise ValueError("dt and tau must be > 0")
         k = tau / self.duration
         h = dt * k
-        u = self._input(np.array([state.s, state.s + h]), state.y0, state.goal, self.weights)
+        m = _substeps(h)
+        u = self._input(state.s + np.arange(m + 1) * (h / m), state.y0, state.goal, self.weights)
         if coupling is not None:
             u = u + np.asarray(coupling, dtype=float) / (k * k)
-        y1, v1 = sd.step(self.K, self.D, h, state.y, state.yd / k, u[0], u[1])
-        return DMPState(state.s + h, y1, v1 * k, state.y0, state.goal)
+        y, v = state.y, state.yd / k
+        for i in range(m):
+            y, v = sd.step(self.K, self.D, h / m, y, v, u[i], u[i + 1])
+        return DMPState(state.s + h, y, v * k, state.y0, state.goal)
 
     # -- parameters ------------------------------------------------------------------------
     def get_params(self) -> dict[str, Any]:

@@ -80,13 +80,17 @@ def basis_matrix(x: np.ndarray, c: np.ndarray, h: np.ndarray) -> np.ndarray:
 
     Notes
     -----
-    The Gaussians are evaluated relative to the largest one in each row (a log-sum-exp shift),
-    so the normalization stays finite far from every center.
+    Rows where every Gaussian underflows (far from all centers) are evaluated relative to the
+    largest one (a log-sum-exp shift), so the normalization stays finite everywhere.
     """
     x = np.asarray(x, dtype=float)
-    logpsi = -h * (x[:, None] - c) ** 2
-    logpsi -= logpsi.max(axis=1, keepdims=True)
-    psi = np.exp(logpsi)
+    psi = x[:, None] - c
+    psi *= psi
+    psi *= -h
+    far = psi.max(axis=1) < -600.0  # exp would underflow below ~1e-260
+    if far.any():
+        psi[far] -= psi[far].max(axis=1, keepdims=True)
+    np.exp(psi, out=psi)
     psi *= (x / psi.sum(axis=1))[:, None]
     return psi
 
