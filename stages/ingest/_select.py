@@ -29,9 +29,14 @@ _THUMB = re.compile(r"^([RL]?)(thumb[ _]?tip|thumb|thum|thm)$", re.IGNORECASE)
 _INDEX = re.compile(r"^([RL]?)(index[ _]?tip|index|ftp|ind)$", re.IGNORECASE)
 
 
-def _available(names: list[str], limit: int = 60) -> str:
-    text = ", ".join(names)
-    return text if len(text) <= limit * 4 else text[: limit * 4] + ", ..."
+def _available(names: list[str], limit: int = 1000) -> str:
+    """The names, comma separated, shortened to about ``limit`` characters."""
+    shown: list[str] = []
+    for k, name in enumerate(names):
+        if len(", ".join([*shown, name])) > limit:
+            return ", ".join(shown) + f", ... ({len(names) - k} more)"
+        shown.append(name)
+    return ", ".join(shown)
 
 
 def parse_list(value: str | list[str] | tuple[str, ...] | None) -> list[str]:
