@@ -271,3 +271,14 @@ def test_bad_arguments(cosine):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         DMP(1, 10).fit(t, Y)
+
+
+def test_rollouts_at_any_dt_sample_one_continuous_trajectory():
+    t = np.arange(101) * 0.01  # a 100 Hz demonstration: h = 1/100 > H_MAX, so substeps
+    Y = np.stack([minjerk(t), np.sin(2 * np.pi * t) * 0.1], 1)
+    d = DMP(2, 50).fit(t, Y)
+    _, coarse = d.rollout(dt=0.01)
+    _, fine = d.rollout(dt=0.001)
+    # both on the same internal grid (h = 1/1000): the same numbers, to rounding
+    np.testing.assert_allclose(coarse, fine[::10], atol=1e-13)
+    assert np.abs(coarse - Y).max() < basis_tol(1.0, 2 * np.pi, 50)

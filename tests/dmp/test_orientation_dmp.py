@@ -131,3 +131,13 @@ def test_parameters_round_trip_exactly(rotation):
     np.testing.assert_array_equal(p.rollout(dt=0.01)[1], o.rollout(dt=0.01)[1])
     with pytest.raises(ValueError, match="not an orientation"):
         OrientationDMP.from_params({**o.get_params(), "kind": "position"})
+
+
+def test_rollouts_at_any_dt_sample_one_trajectory(rotation):
+    t, Q = rotation
+    o = OrientationDMP(30).fit(t[::5], Q[::5])  # 100 Hz
+    _, coarse = o.rollout(dt=0.01)
+    _, fine = o.rollout(dt=0.0005)
+    # one integration grid (H = 1/500 of the movement), sampled by Hermite interpolation:
+    # exact at grid points, O(H^4) between
+    assert angle_between(coarse, fine[::20][: len(coarse)]).max() < 1e-7
