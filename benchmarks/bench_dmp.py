@@ -36,8 +36,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from dmp import DMP, CartesianDMP
-from dmp import _dmp as _dmp_module
+from dmp import DMP, CartesianDMP, _weights
 from dmp._so3 import angle_between, quat_exp, quat_mul
 
 warnings.filterwarnings("ignore", category=DeprecationWarning)
@@ -56,7 +55,7 @@ def best_time(fn, min_total=0.3, min_reps=3, max_reps=200):
 
 def cold(fn):
     def run():
-        _dmp_module._DESIGN_CACHE.clear()
+        _weights.clear_caches()
         return fn()
     return run
 
@@ -205,7 +204,7 @@ def case_batch(B=10_000):
         b = min(B, a + 1000)
         Y[a:b] = rng.uniform(-1, 1, (b - a, 1, 7)) * mj + rng.uniform(-0.3, 0.3, (b - a, 1, 7)) * sn
     d = DMP(7, 50)
-    _dmp_module._DESIGN_CACHE.clear()
+    _weights.clear_caches()
     t0 = time.perf_counter()
     res = d.fit_batch(t, Y)
     el = time.perf_counter() - t0
@@ -269,20 +268,32 @@ def _errors(P, Q, P0, Q0):
     return [np.sqrt(np.mean(e**2)), ge, np.sqrt(np.mean(a**2)), ga]
 
 
-def profile_pose_rollout():
-    t, P, Q = pose_demo()
-    c = CartesianDMP(50).fit(t, P, Q)
+def _profile(title, fn, reps=20, top=6):
     pr = cProfile.Profile()
     pr.enable()
-    for _ in range(5):
-        c.rollout(dt=t[1] - t[0])
+    for _ in range(reps):
+        fn()
     pr.disable()
     out = io.StringIO()
-    pstats.Stats(pr, stream=out).sort_stats("tottime").print_stats(6)
-    lines = [ln for ln in out.getvalue().splitlines() if ln.strip()][3:12]
-    print("  profile of 5 pose rollouts (tottime):")
-    for ln in lines:
-        print("   ", ln[:150])
+    pstats.Stats(pr, stream=out).sort_stats("tottime").print_stats(top)
+    lines = [ln for ln in out.getvalue().splitlines() if ln.strip()]
+    start = next(i for i, ln in enumerate(lines) if ln.strip().startswith("ncalls"))
+    print(f"  profile: {title} x {reps} (tottime, s):")
+    for ln in lines[start : start + top + 1]:
+        print("   ", ln[:140].replace(str(Path(__file__).resolve().parents[1]) + "/", ""))
+
+
+def profiles():
+    """Where the time goes in the cases that miss a target."""
+    t, Y = joint_demo()
+    d = DMP(7, 50)
+    _profile("cold 7-DOF fit (design: basis, basis responses, projection)",
+             cold(lambda: d.fit(t, Y)))
+    t, P, Q = pose_demo()
+    c = CartesianDMP(50).fit(t, P, Q)
+    _profile("pose fit (orientation refinement = one rollout)", lambda: c.fit(t, P, Q), reps=5)
+    _profile("pose rollout (interpreted RKMK-Heun loop, 500 steps)",
+             lambda: c.rollout(dt=t[1] - t[0]), reps=5)
 
 
 def main():
@@ -292,7 +303,7 @@ def main():
           f"OPENBLAS_NUM_THREADS={os.environ['OPENBLAS_NUM_THREADS']}")
     case_joints()
     case_pose()
-    profile_pose_rollout()
+    profiles()
     case_batch()
     case_real()
 

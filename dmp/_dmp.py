@@ -64,24 +64,17 @@ alpha_x, width_rule, overlap). Shapes are checked (ValueError).
 from __future__ import annotations
 
 import math
-import warnings
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy.interpolate import CubicSpline
-from scipy.linalg import cho_factor, cho_solve
 
 from dmp import _spring_damper as sd
+from dmp import _weights
 from dmp._canonical_system import ALPHA_X_DEFAULT, phase
-from dmp._derivatives import is_uniform, local_polynomial
-from dmp._forcing_term import basis_matrix, centers, gaussians, widths
+from dmp._forcing_term import basis_matrix, centers, widths
 
 FORMULATIONS = ("hoffmann2009", "ijspeert2013")
-#: longest integration step in normalized time (1000 steps per movement): a coarser output
-#: ``dt`` is integrated in equal substeps, so the model is the continuous-time DMP whatever dt
-H_MAX = 1.0 / 1000.0
-_DESIGN_CACHE: dict[tuple, dict[str, Any]] = {}
 METHODS = ("trajectory", "ridge", "lwr")
 
 
@@ -98,12 +91,6 @@ class DMPState:
     yd: np.ndarray
     y0: np.ndarray
     goal: np.ndarray
-
-
-def _substeps(h: float) -> int:
-    """Equal substeps that make a step of ``h`` no longer than :data:`H_MAX` (5 % slack, so a
-    1000-sample demonstration, h = 1/999, is not split in two)."""
-    return max(1, math.ceil(h / H_MAX - 0.05))
 
 
 class DMP:
@@ -199,13 +186,11 @@ class DMP:
     def _basis_on_grid(self, n: int, h: float) -> tuple[np.ndarray, np.ndarray]:
         """Phase and basis matrix on the grid ``s_k = k h`` (cached: repeated rollouts)."""
         key = ("grid", n, h, self.alpha_x, self.centers.tobytes(), self.widths.tobytes())
-        hit = _DESIGN_CACHE.get(key)
+        hit = _weights.cache_get(key)
         if hit is None:
             x = phase(np.arange(n) * h, self.alpha_x)
-            hit = {"x": x, "Phi": basis_matrix(x, self.centers, self.widths)}
-            if len(_DESIGN_CACHE) >= 32:
-                _DESIGN_CACHE.pop(next(iter(_DESIGN_CACHE)))
-            _DESIGN_CACHE[key] = hit
+            hit = _weights.cache_put(key, {"x": x, "Phi": basis_matrix(x, self.centers,
+                                                                       self.widths)})
         return hit["x"], hit["Phi"]
 
     def _input(
@@ -283,140 +268,11 @@ class DMP:
             ``weights`` (B, n_dims, n_basis), ``y0``, ``goal``, ``yd0`` (B, n_dims),
             ``duration`` (B,). :meth:`from_params` builds a model from row i.
         """
-        t = np.asarray(t, dtype=float)
-        Y = np.asarray(Y, dtype=float)
-        if Y.ndim != 3 or Y.shape[1:] != (t.size, self.n_dims):
-            raise ValueError(f"expected Y (B, {t.size}, {self.n_dims}), got {Y.shape}")
-        self._check_demo(t, Y[0])
-        B, n, d = Y.shape
-        T0 = t[-1] - t[0]
-        dur = np.full(B, T0) if durations is None else np.asarray(durations, dtype=float)
-        if dur.shape != (B,) or not np.all(dur > 0):
-            raise ValueError("durations must be (B,) and > 0")
-        s = (t - t[0]) / T0
-        if self.method == "trajectory" and not is_uniform(s):
-            s_u = np.linspace(0.0, 1.0, n)
-            Y = CubicSpline(s, Y, axis=1)(s_u)
-            s = s_u
-        design = self._design(s)
-        x = design["x"]
-        out_w = np.empty((B, d, self.n_basis))
-        y0 = Y[:, 0, :].copy()
-        goal = Y[:, -1, :].copy()
-        # start velocity from a local polynomial over the first window (in s units)
-        m = min(n, max(self.derivative_window, self.derivative_order + 1))
-        v0 = local_polynomial(
-            s[:m], np.moveaxis(Y[:, :m, :], 1, 0), window=m,
-            order=min(self.derivative_order, m - 1), n_derivatives=1,
-        )[1][0]  # (B, d), dY/ds at s = 0
-        K, D = self.K, self.D
-        for a in range(0, B, chunk):
-            b = min(B, a + chunk)
-            Yc, g, y0c, v0c = Y[a:b], goal[a:b], y0[a:b], v0[a:b]
-            scale = self._scale(y0c, g)  # (c, d)
-            if self.method == "trajectory":
-                # W = P (Y - e00 y0 - e01 v0 - K r1 g [+ K rx (g - y0)]), the known parts
-                # projected once: one matrix product per block
-                pr = design["proj"]
-                Wc = design["solve"](Yc)
-                Wc -= (y0c[..., None] * pr["e00"] + v0c[..., None] * pr["e01"]
-                       + K * g[..., None] * pr["r1"])
-                if self.formulation == "hoffmann2009":
-                    Wc += K * (g - y0c)[..., None] * pr["rx"]
-            else:
-                _, yd, ydd = local_polynomial(
-                    s, np.moveaxis(Yc, 1, 0), self.derivative_window, self.derivative_order
-                )
-                yd, ydd = np.moveaxis(yd, 0, 1), np.moveaxis(ydd, 0, 1)
-                extra = ydd + K * Yc + D * yd - K * g[:, None, :]
-                if self.formulation == "hoffmann2009":
-                    extra += K * x[None, :, None] * (g - y0c)[:, None, :]
-                with np.errstate(divide="ignore", invalid="ignore"):
-                    F = extra / scale[:, None, :]
-                degenerate = ~np.isfinite(F).all(axis=1)  # (c, d): g == y0 with (g - y0) scaling
-                F = np.where(np.isfinite(F), F, 0.0)
-                if self.method == "ridge":
-                    Wc = design["solve"](F)
-                else:
-                    psi = gaussians(x, self.centers, self.widths)  # (n, N)
-                    sx = x[:, None] * psi
-                    num = np.einsum("ni,cnd->cdi", sx, F)
-                    den = (x[:, None] * sx).sum(axis=0)
-                    Wc = num / den
-                Wc[degenerate] = 0.0
-            if self.method == "trajectory":
-                with np.errstate(divide="ignore", invalid="ignore"):
-                    Wc = Wc / scale[:, :, None]
-                Wc[scale == 0] = 0.0
-            if self.formulation == "ijspeert2013":
-                bad = scale == 0
-                rng = np.ptp(Yc, axis=1)  # (c, d) motion range
-                near = ~bad & (np.abs(scale) < 1e-3 * rng)
-                if near.any():
-                    warnings.warn(
-                        "ijspeert2013: |goal - start| < 0.1 % of the motion range in some "
-                        "dimension; the weights grow like 1 / (g - y0) and any goal change is "
-                        "amplified; use hoffmann2009",
-                        RuntimeWarning,
-                        stacklevel=2,
-                    )
-                if bad.any():
-                    warnings.warn(
-                        "ijspeert2013: goal == start in some dimension; the (g - y0) scaling "
-                        "cannot represent the motion there (weights set to 0); use hoffmann2009",
-                        RuntimeWarning,
-                        stacklevel=2,
-                    )
-            out_w[a:b] = Wc
-        yd0 = v0 / dur[:, None]
-        return {"weights": out_w, "y0": y0, "goal": goal, "yd0": yd0, "duration": dur}
+        return _weights.fit_batch(self, t, Y, durations, chunk)
 
     def _design(self, s: np.ndarray) -> dict[str, Any]:
         """Everything of a fit that depends only on the grid and the basis (cached)."""
-        key = (
-            self.method, self.K, self.D, self.alpha_x, self.regularization,
-            self.centers.tobytes(), self.widths.tobytes(), s.size,
-            None if is_uniform(s) else s.tobytes(),
-        )
-        hit = _DESIGN_CACHE.get(key)
-        if hit is not None:
-            return hit
-        x = phase(s, self.alpha_x)
-        Phi = basis_matrix(x, self.centers, self.widths)
-        out: dict[str, Any] = {"x": x, "Phi": Phi}
-        if self.method == "trajectory":
-            n = s.size
-            # responses of the continuous-time model: simulated on the rollout's internal grid
-            # (<= H_MAX, an integer number of substeps per sample) and sampled at the samples
-            m = _substeps(1.0 / (n - 1))
-            nf = (n - 1) * m + 1
-            xf = phase(np.arange(nf) / (nf - 1), self.alpha_x)
-            Phif = Phi if m == 1 else basis_matrix(xf, self.centers, self.widths)
-            R = sd.response_operator(
-                self.K, self.D, 1.0 / (nf - 1), np.column_stack([np.ones(nf), xf, Phif])
-            )[::m]
-            E = sd.expm_free(self.K, self.D, s)
-            out.update(e00=E[:, 0, 0].copy(), e01=E[:, 0, 1].copy(), r1=R[:, 0], rx=R[:, 1])
-            M = R[:, 2:]
-        else:
-            M = Phi
-        G = M.T @ M
-        G[np.diag_indices_from(G)] += self.regularization * np.trace(G) / G.shape[0]
-        # (N, n): weights = Pm @ target; G^-1 (Cholesky, N right-hand sides) times M^T is 3x
-        # faster than triangular solves with n right-hand sides and as accurate for SPD G
-        Pm = cho_solve(cho_factor(G), np.eye(G.shape[0])) @ M.T
-
-        def solve(target: np.ndarray) -> np.ndarray:
-            """Weights (c, d, N) for targets (c, n, d)."""
-            return np.tensordot(target, Pm, axes=([1], [1]))
-
-        if self.method == "trajectory":
-            out["proj"] = {k: Pm @ out[k] for k in ("e00", "e01", "r1", "rx")}
-        out["solve"] = solve
-        if len(_DESIGN_CACHE) >= 32:
-            _DESIGN_CACHE.pop(next(iter(_DESIGN_CACHE)))
-        _DESIGN_CACHE[key] = out
-        return out
+        return _weights.design(self, s)
 
     # -- rollout ---------------------------------------------------------------------------
     def _tau(self, tau: float, duration: float | None) -> float:
@@ -480,7 +336,7 @@ class DMP:
         n = math.ceil(self.duration / tau / dt - 1e-9) + 1
         t = np.arange(n) * dt
         h = dt * scale_t
-        m = _substeps(h)
+        m = sd.substeps(h)
         nf, hf = (n - 1) * m + 1, h / m
         u = self._input(np.arange(nf) * hf, y0, g, self.weights, grid=(nf, hf))
         Y, V = sd.simulate_uniform(self.K, self.D, hf, np.vstack([y0, v0]), u)
@@ -515,7 +371,7 @@ class DMP:
             raise ValueError("dt and tau must be > 0")
         k = tau / self.duration
         h = dt * k
-        m = _substeps(h)
+        m = sd.substeps(h)
         u = self._input(state.s + np.arange(m + 1) * (h / m), state.y0, state.goal, self.weights)
         if coupling is not None:
             u = u + np.asarray(coupling, dtype=float) / (k * k)

@@ -21,11 +21,22 @@ dimensions at once) plus the closed-form free response ``C exp(A s_k) w_0``.
 
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 
 import numpy as np
 from scipy.linalg import expm
 from scipy.signal import lfilter
+
+#: longest integration step in normalized time (1000 steps per movement): a coarser output
+#: ``dt`` is integrated in equal substeps, so the model is the continuous-time DMP whatever dt
+H_MAX = 1.0 / 1000.0
+
+
+def substeps(h: float) -> int:
+    """Equal substeps that make a step of ``h`` no longer than :data:`H_MAX` (5 % slack, so a
+    1000-sample demonstration, h = 1/999, is not split in two)."""
+    return max(1, math.ceil(h / H_MAX - 0.05))
 
 
 @lru_cache(maxsize=64)

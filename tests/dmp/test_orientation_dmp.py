@@ -72,7 +72,9 @@ def test_tau_keeps_the_path(rotation):
 
 
 def test_stays_on_so3_over_long_rollouts(rotation):
-    from dmp._orientation_dmp import H_MAX, _integrate_matrix, _integrate_quat
+    from dmp._orientation_dmp import H_MAX
+    from dmp._so3_integration import integrate_matrix as _integrate_matrix
+    from dmp._so3_integration import integrate_quat as _integrate_quat
     t, Q = rotation
     o = OrientationDMP(20).fit(t, Q)
     # 40 and 400 movement durations on the integration grid (the phase keeps decaying; the
