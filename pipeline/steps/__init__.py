@@ -2,7 +2,9 @@
 
 Each stage has a module ``pipeline/steps/<stage>.py`` with ``STAGE``, ``DEFAULTS`` (every parameter
 and its default, JSON types only), optionally ``FILE_PARAMS`` (names of parameters that name
-input files: they are hashed into the provenance and stored by file name only), and
+input files: they are hashed into the provenance and stored by file name only),
+``extra_inputs(inputs, params) -> list of paths`` (files the step reads on its own, e.g. a label
+file found beside a recording: hashed like inputs, so editing one invalidates the cache), and
 ``run(inputs, output, params, provenance) -> summary line``. :func:`run_step` is the one way in,
 used by the CLI commands and the runner alike.
 """
@@ -66,6 +68,9 @@ def provenance_for(
         if isinstance(value, str) and value and Path(value).is_file():
             files.append(value)
             recorded[key] = Path(value).name
+    extra = getattr(mod, "extra_inputs", None)
+    if extra is not None:
+        files += [p for p in extra([Path(i) for i in inputs], full) if p not in files]
     for f in files:
         if not Path(f).is_file():
             raise InputError(os.fspath(f), "no such file")

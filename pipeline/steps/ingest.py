@@ -16,7 +16,7 @@ from pipeline.log import LogWriter
 from pipeline.provenance import Provenance
 from stages.errors import InputError
 from stages.ingest import DEFAULTS as _CLEAN_DEFAULTS
-from stages.ingest import FORMATS, ingest_file
+from stages.ingest import FORMATS, ingest_file, label_file_for
 
 STAGE = "ingest"
 #: reader options (None: not given); which apply depends on the format
@@ -38,6 +38,14 @@ def check_params(params: dict[str, Any]) -> dict[str, Any]:
         raise InputError(None, f"--format must be one of {', '.join(FORMATS)}, not "
                          f"{params['format']!r}")
     return params
+
+
+def extra_inputs(inputs: list[Path], params: dict[str, Any]) -> list[Path]:
+    """The label file that ``segments="auto"`` reads beside the recording, if there is one."""
+    if params.get("segments") != "auto" or len(inputs) != 1:
+        return []
+    found = label_file_for(inputs[0])
+    return [found] if found is not None else []
 
 
 def run(inputs: list[Path], output: Path, params: dict[str, Any], provenance: Provenance) -> str:

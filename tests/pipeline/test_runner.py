@@ -165,3 +165,21 @@ def test_cli_run_prints_one_status_line_per_stage(tmp_path: Path, recordings: Pa
                          text=True, cwd=root)
     assert bad.returncode == 2
     assert bad.stderr.strip() == f"imitate: error: {tmp_path / 'missing.toml'}: no such file"
+
+
+def test_a_label_file_found_beside_the_recording_is_an_input(tmp_path: Path,
+                                                              recordings: Path) -> None:
+    """segments=auto reads <stem>_manually_segmented.json: editing it must invalidate the cache."""
+    local = tmp_path / "rec"
+    local.mkdir()
+    for p in recordings.iterdir():
+        (local / p.name).write_bytes(p.read_bytes())
+    labels = sorted(local.glob("*_manually_segmented.json"))
+    assert labels, "synth writes a label file beside each recording"
+    cfg = _config(tmp_path, local)
+    run_graph(load_graph(cfg))
+    labels[0].write_text(labels[0].read_text().replace("reach", "reach_edited"))
+    status = _status(run_graph(load_graph(cfg)))
+    stem = labels[0].name.replace("_manually_segmented.json", "")
+    assert status[f"ingest:{stem}"] == "ran"
+    assert sum(v == "ran" for v in status.values()) == 2  # its ingest and mirror only
