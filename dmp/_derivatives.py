@@ -56,7 +56,7 @@ def local_polynomial(
     order = int(min(order, window - 1))
     if order < n_derivatives:
         raise ValueError(f"order {order} too low for {n_derivatives} derivatives (window {window})")
-    if window % 2 == 1 and is_uniform(t):
+    if window % 2 == 1 and n > 4 * window and is_uniform(t):
         # uniform samples: the same estimator is a fixed filter (Savitzky-Golay; at the ends
         # scipy's mode="interp" fits the same inward-shifted window)
         delta = (t[-1] - t[0]) / (n - 1)
