@@ -106,16 +106,17 @@ def case_joints():
     t, Y = joint_demo()
     dt = t[1] - t[0]
     res = {}
-    for form in ("hoffmann2009", "ijspeert2013"):
-        d = DMP(7, 50, formulation=form)
+    for form, method in (("hoffmann2009", "trajectory"), ("ijspeert2013", "trajectory"),
+                         ("hoffmann2009", "ridge")):
+        d = DMP(7, 50, formulation=form, method=method)
         fc = best_time(cold(lambda d=d: d.fit(t, Y)))
         fw = best_time(lambda d=d: d.fit(t, Y))
         rc = best_time(cold(lambda d=d: d.rollout(dt=dt)))
         rw = best_time(lambda d=d: d.rollout(dt=dt))
         err = rmse(d.rollout(dt=dt)[1], Y)
-        row(f"imitate {form} (cold)", fc, rc, err)
-        row(f"imitate {form} (warm)", fw, rw, err)
-        res[form] = (fc, fw, rc, rw, err)
+        row(f"imitate {form} {method} (cold)", fc, rc, err)
+        row(f"imitate {form} {method} (warm)", fw, rw, err)
+        res[form, method] = (fc, fw, rc, rw, err)
     mp = {}
     try:
         from movement_primitives.dmp import DMP as MPDMP
@@ -139,11 +140,12 @@ def case_joints():
     if mp:
         fastest = min(mp, key=lambda k: mp[k][1])
         f_mp, r_mp, e_mp = mp[fastest][0], mp[fastest][1], mp[fastest][2]
-        fc, fw, rc, rw, err = res["hoffmann2009"]
-        print(f"  ratio vs movement_primitives ({fastest}): fit {f_mp / fc:.1f}x cold, "
-              f"{f_mp / fw:.1f}x warm (target >= 20x); rollout {r_mp / rc:.1f}x cold, "
-              f"{r_mp / rw:.1f}x warm (target >= 50x); error {e_mp / err:.0f}x lower "
-              f"(target >= 10x)")
+        for key in (("hoffmann2009", "trajectory"), ("hoffmann2009", "ridge")):
+            fc, fw, rc, rw, err = res[key]
+            print(f"  ratio vs movement_primitives ({fastest}), {key[1]}: fit {f_mp / fc:.1f}x "
+                  f"cold, {f_mp / fw:.1f}x warm (target >= 20x); rollout {r_mp / rc:.1f}x cold, "
+                  f"{r_mp / rw:.1f}x warm (target >= 50x); error {e_mp / err:.0f}x lower "
+                  f"(target >= 10x)")
     return res, mp
 
 
