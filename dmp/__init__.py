@@ -25,6 +25,7 @@ from dmp._cartesian_dmp import CartesianDMP, CartesianState, split_pose, transfo
 from dmp._derivatives import derivatives, local_polynomial
 from dmp._dmp import DMP, FORMULATIONS, METHODS, DMPState
 from dmp._forcing_term import basis_matrix, centers, widths
+from dmp._lwr import LWR, isotropic_metric
 from dmp._orientation_dmp import OrientationDMP, OrientationState
 from dmp._sequence import DMPSequence
 
@@ -45,6 +46,7 @@ __all__ = [
     "ALPHA_X_DEFAULT",
     "DMP",
     "FORMULATIONS",
+    "LWR",
     "METHODS",
     "CartesianDMP",
     "CartesianState",
@@ -56,6 +58,7 @@ __all__ = [
     "basis_matrix",
     "centers",
     "derivatives",
+    "isotropic_metric",
     "local_polynomial",
     "model_from_params",
     "phase",

@@ -14,14 +14,22 @@ A config names the demonstrations and each stage's parameters::
     name = "grasp_00"
     path = "synth/grasp_00.csv"   # relative to this file; ${IMITATE_DATA_DIR} and ~ expand
     body = "RHAN"                  # any other key: an ingest parameter for this demo
-    task = { bottle = [0.45, 0.10, 0.0] }   # task parameters (generalize)
+    task = [0.45, 0.10, 0.0]       # task parameters (generalize), when not from the data
     fit = { n_basis = 40 }         # per-demo parameters of a later per-demo stage
+
+    [generalize]
+    query_offset = [-0.05, -0.2, -0.18]     # robot-frame bottle (x, y) -> demonstration frame
 
     [simulate]
     bottles = [[0.5, 0.0], [0.45, 0.1]]     # one simulate node per bottle position
 
-Per demonstration: ingest -> mirror -> fit; across them: generalize (all fits) -> simulate (per
-bottle) -> evaluate (everything). Each node writes ``<out>/<stage>/<name>.mcap``.
+Per demonstration: ingest -> mirror -> fit; across them: generalize (all fits and the
+demonstration logs they came from) -> simulate (per bottle) -> evaluate (everything). With
+``bottles`` and ``query_offset``, each bottle gets its own generalize node whose query is the
+bottle in the demonstrations' frame, ``(x + ox, y + oy, oz)``, and its simulation runs the DMPs
+generalized to it; the first of those nodes also computes the leave-one-out evaluation.
+Task parameters given per demonstration (``task = [...]``) become ``task_values``. Each node
+writes ``<out>/<stage>/<name>.mcap``.
 """
 
 from __future__ import annotations
@@ -144,32 +152,48 @@ def load_graph(config_path: str | os.PathLike[str], out: str | os.PathLike[str] 
         if prev is not None and prev.startswith("fit:"):
             fits.append(prev)
             tasks.append(demo.get("task"))
-    last_library = fits
+    sim_params = dict(cfg.get("simulate", {}))
+    bottles = sim_params.pop("bottles", None)
+    variants: list[list[float] | None] = [None] if bottles is None else \
+        [[float(v) for v in b] for b in bottles]
+    libraries: list[str] = [fits[0]] * len(variants) if fits else []
     if "generalize" in stages:
         if not fits:
             raise InputError(cfg_name, "generalize needs fit")
         params = dict(cfg.get("generalize", {}))
+        offset = params.pop("query_offset", None)
         if any(t is not None for t in tasks):
-            params["tasks"] = tasks
-        node = Node("generalize", "generalize", params, out_dir / "generalize.mcap",
-                    upstream=list(fits))
-        nodes[node.id] = node
-        last_library = [node.id]
+            params["task_values"] = [t for t in tasks]
+        # the library: every fit, and the demonstration logs they were fitted from (object
+        # task parameters are read from those, paired by sha256)
+        upstream = list(fits) + [nodes[f].upstream[0] for f in fits]
+        libraries = []
+        per_bottle = "simulate" in stages and bottles is not None and offset is not None
+        for k, bottle in enumerate(variants if per_bottle else [None]):
+            p = dict(params)
+            node_id, out_name = "generalize", "generalize.mcap"
+            if bottle is not None:
+                # the bottle in the demonstrations' frame: robot-frame (x, y) + query_offset
+                p["queries"] = [[bottle[0] + offset[0], bottle[1] + offset[1], offset[2]]]
+                p["loo"] = bool(params.get("loo", True)) and k == 0
+                node_id, out_name = f"generalize:{k:02d}", f"generalize/{k:02d}.mcap"
+            nodes[node_id] = Node(node_id, "generalize", p, out_dir / out_name,
+                                  upstream=list(upstream))
+            libraries.append(node_id)
+        if not per_bottle:
+            libraries = libraries * len(variants)
     sims: list[str] = []
     if "simulate" in stages:
-        if not last_library:
+        if not libraries:
             raise InputError(cfg_name, "simulate needs fit or generalize")
-        params = dict(cfg.get("simulate", {}))
-        bottles = params.pop("bottles", None)
-        variants = [None] if bottles is None else list(bottles)
         for k, bottle in enumerate(variants):
-            p = dict(params)
+            p = dict(sim_params)
             if bottle is not None:
                 p["bottle"] = list(bottle)
             node_id = "simulate" if bottle is None else f"simulate:{k:02d}"
             out_name = "simulate.mcap" if bottle is None else f"simulate/{k:02d}.mcap"
             nodes[node_id] = Node(node_id, "simulate", p, out_dir / out_name,
-                                  upstream=[last_library[0]])
+                                  upstream=[libraries[k]])
             sims.append(node_id)
     if "evaluate" in stages:
         params = dict(cfg.get("evaluate", {}))

@@ -11,7 +11,7 @@ Every output log carries one MCAP Metadata record named ``imitate.provenance`` (
     JSON list of ``{"name": file name, "sha256": digest}`` in input order (names only, never a
     directory, so a result does not depend on where it was computed);
 ``version``
-    the project version;
+    the project version and a digest of its source files (``0.1.0+src.<12 hex>``);
 ``versions``
     JSON object of the versions of the libraries that shape results;
 ``cache_key``
@@ -67,13 +67,35 @@ def sha256_file(path: str | os.PathLike[str]) -> str:
         return hashlib.file_digest(f, "sha256").hexdigest()
 
 
+SOURCE_PACKAGES = ("dmp", "stages", "pipeline", "schemas")
+
+
+@cache
+def source_digest() -> str:
+    """sha256 (first 12 hex digits) of the project's source files (``*.py``, ``*.msg``).
+
+    Part of :func:`project_version`, so that a code change invalidates cached outputs even
+    before the version number is bumped (an editable install during development).
+    """
+    root = Path(__file__).resolve().parent.parent
+    h = hashlib.sha256()
+    for pkg in SOURCE_PACKAGES:
+        for path in sorted((root / pkg).rglob("*")):
+            if path.suffix in (".py", ".msg") and "__pycache__" not in path.parts:
+                h.update(path.relative_to(root).as_posix().encode())
+                h.update(b"\0")
+                h.update(path.read_bytes())
+    return h.hexdigest()[:12]
+
+
 @cache
 def project_version() -> str:
-    """The installed version of imitate."""
+    """The installed version of imitate and the digest of its source: ``0.1.0+src.<digest>``."""
     try:
-        return metadata.version("imitate")
+        version = metadata.version("imitate")
     except metadata.PackageNotFoundError:  # pragma: no cover - running from a bare checkout
-        return "0+unknown"
+        version = "0"
+    return f"{version}+src.{source_digest()}"
 
 
 @cache

@@ -3,7 +3,7 @@
 Each input is recognised by the stage in its provenance (or by its topics): ingest and mirror
 logs give demonstrations, fit and generalize logs reproductions (``/dmp/rollout/pose``), paired
 with the demonstration they were fitted to when that log is among the inputs (by its sha256 in
-the fit's provenance), simulate logs the ``/sim/*`` states and ``/sim/metrics``; generalize logs
+the fit's provenance; compared over the time span the rollout covers), simulate logs the ``/sim/*`` states and ``/sim/metrics``; generalize logs
 may carry leave-one-out errors in their provenance info (``loo``). ``/eval/metrics`` holds one
 ``diagnostic_msgs/msg/DiagnosticStatus`` per item (level OK when every check passes, ERROR when
 one fails, values = the metrics as KeyValue).
@@ -65,12 +65,12 @@ def _rollout(name: str, reader: LogReader, demos_by_sha: dict[str, Any]) -> Repr
     demo = None
     if prov is not None and prov.inputs:
         demo = demos_by_sha.get(prov.inputs[0]["sha256"])
-        labels = prov.params.get("segment") or prov.params.get("segments")
-        if demo is not None and labels:
-            labels = [labels] if isinstance(labels, str) else list(labels)
-            chosen = [s for s in demo.segments if s.label in labels]
-            if chosen:
-                demo = demo.slice(min(s.start for s in chosen), max(s.end for s in chosen))
+        if demo is not None:
+            # the rollout shares the demonstration's log-time base: compare the span it covers
+            # (the fitted segments), not the rest before and after them
+            lo = (int(ps.t_ns[0]) - demo.start_time_ns) / 1e9
+            hi = (int(ps.t_ns[-1]) - demo.start_time_ns) / 1e9
+            demo = demo.slice(lo, hi)
     t = (ps.t_ns - ps.t_ns[0]) / 1e9
     return Reproduction(name, demo, t, ps.position, ps.orientation)
 
