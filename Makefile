@@ -25,6 +25,7 @@ $(BENCH_STAMP): $(STAMP)
 demo: install
 	$(BIN)/imitate synth out/demo/synth
 	$(BIN)/imitate run data/demo.toml --jobs 2
+	@echo "report: out/demo/report/report.html (open it in a browser); logs: out/demo/*/*.mcap"
 
 test: install
 	$(BIN)/python -m pytest -q

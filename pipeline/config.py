@@ -22,6 +22,7 @@ A config names the demonstrations and each stage's parameters::
 
     [simulate]
     bottles = [[0.5, 0.0], [0.45, 0.1]]     # one simulate node per bottle position
+    render = "first"                        # true, false, or "first": only the first one
 
 Per demonstration: ingest -> mirror -> fit; across them: generalize (all fits and the
 demonstration logs they came from) -> simulate (per bottle) -> evaluate (everything). With
@@ -188,6 +189,8 @@ def load_graph(config_path: str | os.PathLike[str], out: str | os.PathLike[str] 
             raise InputError(cfg_name, "simulate needs fit or generalize")
         for k, bottle in enumerate(variants):
             p = dict(sim_params)
+            if p.get("render") == "first":  # frames and a GIF of the first simulation only
+                p["render"] = k == 0
             if bottle is not None:
                 p["bottle"] = list(bottle)
             node_id = "simulate" if bottle is None else f"simulate:{k:02d}"

@@ -1,12 +1,12 @@
 """The evaluate step: any logs in, ``/eval/metrics`` and ``report.html`` out.
 
-Each input is recognised by the stage in its provenance (or by its topics): ingest and mirror
-logs give demonstrations, fit and generalize logs reproductions (``/dmp/rollout/pose``), paired
-with the demonstration they were fitted to when that log is among the inputs (by its sha256 in
-the fit's provenance; compared over the time span the rollout covers), simulate logs the ``/sim/*`` states and ``/sim/metrics``; generalize logs
-may carry leave-one-out errors in their provenance info (``loo``). ``/eval/metrics`` holds one
-``diagnostic_msgs/msg/DiagnosticStatus`` per item (level OK when every check passes, ERROR when
-one fails, values = the metrics as KeyValue).
+Each input is recognised by its topics: ingest and mirror logs give demonstrations, fit and
+generalize logs reproductions (``/dmp/rollout/pose``), paired with the demonstration they were
+fitted to when that log is among the inputs (by its sha256 in the fit's provenance; compared
+over the time span the rollout covers), simulate logs the ``/sim/*`` states and
+``/sim/metrics``; generalize logs may carry leave-one-out errors in their provenance info
+(``loo``). ``/eval/metrics`` holds one ``diagnostic_msgs/msg/DiagnosticStatus`` per item (level
+OK when every check passes, ERROR when one fails, values = the metrics as KeyValue).
 """
 
 from __future__ import annotations

@@ -32,7 +32,7 @@ def png(fig: plt.Figure) -> bytes:
 
 def reproduction_axes(rep: Reproduction) -> bytes:
     """Demonstration vs reproduction per axis over normalized time, and in 3-D."""
-    fig = plt.figure(figsize=(11, 3.4))
+    fig = plt.figure(figsize=(12, 3.4), layout="constrained")
     u_r = normalized_time(rep.t)
     for k, axis in enumerate("xyz"):
         ax = fig.add_subplot(1, 4, k + 1)
@@ -55,7 +55,7 @@ def reproduction_axes(rep: Reproduction) -> bytes:
 
 def speed_profile(rep: Reproduction) -> bytes:
     """Hand speed of demonstration and reproduction, with the demonstration's segments."""
-    fig, ax = plt.subplots(figsize=(7, 2.8))
+    fig, ax = plt.subplots(figsize=(7, 2.8), layout="constrained")
     if rep.demo is not None and rep.demo.position is not None:
         d = rep.demo
         ax.plot(d.t - d.t[0], speed(d.t, d.position), color=DEMO, label="demonstration")
@@ -78,7 +78,7 @@ def orientation_error(rep: Reproduction) -> bytes | None:
     u = np.linspace(0, 1, 400)
     a = resample_quaternions(normalized_time(demo.t), demo.orientation, u)
     b = resample_quaternions(normalized_time(rep.t), rep.orientation, u)
-    fig, ax = plt.subplots(figsize=(7, 2.4))
+    fig, ax = plt.subplots(figsize=(7, 2.4), layout="constrained")
     ax.plot(u, np.degrees(angle_between(a, b)), color=REPRO)
     ax.set_xlabel("normalized time")
     ax.set_ylabel("orientation error (deg)")
@@ -88,7 +88,7 @@ def orientation_error(rep: Reproduction) -> bytes | None:
 
 def simulation_plot(sim: Simulation) -> bytes:
     """Bottle height, gripper closure and tracking error over time."""
-    fig, axes = plt.subplots(1, 3, figsize=(11, 2.8))
+    fig, axes = plt.subplots(1, 3, figsize=(11, 2.8), layout="constrained")
     t = sim.t - sim.t[0]
     axes[0].plot(t, sim.object_position[:, 2] - sim.object_position[0, 2], color="C2")
     axes[0].axhline(0.15, color="k", ls=":", lw=1)
@@ -108,7 +108,7 @@ def simulation_plot(sim: Simulation) -> bytes:
 def bars(title: str, labels: Sequence[str], groups: dict[str, Sequence[float]], ylabel: str
          ) -> bytes:
     """Grouped bar chart: one group per label, one bar per series."""
-    fig, ax = plt.subplots(figsize=(7, 3))
+    fig, ax = plt.subplots(figsize=(7, 3), layout="constrained")
     x = np.arange(len(labels))
     width = 0.8 / max(len(groups), 1)
     for i, (name, values) in enumerate(groups.items()):
@@ -122,7 +122,7 @@ def bars(title: str, labels: Sequence[str], groups: dict[str, Sequence[float]], 
 
 def demo_paths(names: Sequence[str], paths: Sequence[np.ndarray]) -> bytes:
     """Every demonstration's hand path in 3-D (top view and side view)."""
-    fig, axes = plt.subplots(1, 2, figsize=(9, 3.6))
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.6), layout="constrained")
     for name, P in zip(names, paths, strict=True):
         axes[0].plot(P[:, 0], P[:, 1], lw=1, label=name)
         axes[1].plot(P[:, 0], P[:, 2], lw=1)
