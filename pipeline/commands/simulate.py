@@ -56,6 +56,11 @@ def write_gif_from_log(log_path: str | os.PathLike[str], gif: str | os.PathLike[
               help="DMP temporal scaling before the joint-speed limit  [default: 1.0]")
 @click.option("--speed-margin", type=float, default=None,
               help="Fraction of the joint speed limits the reference may use  [default: 0.8]")
+@click.option("--mapping", type=click.Choice(["dmp", "similarity"]), default=None,
+              help="dmp: the DMP's own start/goal generalization; similarity: its reproduction "
+                   "scaled and turned onto the robot's start -> goal  [default: dmp]")
+@click.option("--transport-mapping", type=click.Choice(["dmp", "similarity"]), default=None,
+              help="The same for the transport  [default: similarity]")
 @click.option("--render", is_flag=True, default=False,
               help="Record camera frames to /sim/camera/image (MUJOCO_GL=egl or osmesa).")
 @click.option("--render-fps", type=float, default=None, help="[default: 10]")

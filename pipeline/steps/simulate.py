@@ -48,6 +48,8 @@ DEFAULTS: dict[str, Any] = {
     "grasp_depth": 0.01,
     "tau": 1.0,
     "speed_margin": 0.8,
+    "mapping": "dmp",
+    "transport_mapping": "similarity",
     "close_time": 1.0,
     "hold_time": 1.0,
     "render": False,
@@ -63,6 +65,10 @@ def check_params(params: dict[str, Any]) -> dict[str, Any]:
     if not (isinstance(b, (list, tuple)) and len(b) == 2):
         raise InputError(None, f"--bottle needs X,Y (two numbers), not {b!r}")
     params["bottle"] = [float(b[0]), float(b[1])]
+    for key in ("mapping", "transport_mapping"):
+        if params[key] not in ("dmp", "similarity"):
+            raise InputError(None, f"--{key.replace('_', '-')} must be dmp or similarity, "
+                             f"not {params[key]!r}")
     if params["control"] not in ("torque", "velocity"):
         raise InputError(None, f"--control must be torque or velocity, not {params['control']!r}")
     for key in ("bottle_radius", "bottle_height", "bottle_mass", "tau", "speed_margin",
@@ -94,6 +100,7 @@ def stage_params(params: dict[str, Any]) -> tuple[Any, Any]:
         transport_label=params["transport_segment"], lift_height=float(params["lift_height"]),
         grasp_height=float(params["grasp_height"]), grasp_depth=float(params["grasp_depth"]),
         tau=float(params["tau"]), speed_margin=float(params["speed_margin"]),
+        mapping=params["mapping"], transport_mapping=params["transport_mapping"],
         close_time=float(params["close_time"]), hold_time=float(params["hold_time"]),
         render=bool(params["render"]), render_fps=float(params["render_fps"]))
     return sp, cp

@@ -81,9 +81,49 @@ class SegmentPlan:
     ik_error: np.ndarray  # (N, 2) residual m, rad
 
 
+MAPPINGS = ("dmp", "similarity")
+
+
+def _aligning_rotation(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The smallest rotation taking the direction of ``a`` to that of ``b`` (Rodrigues)."""
+    a = a / np.linalg.norm(a)
+    b = b / np.linalg.norm(b)
+    v = np.cross(a, b)
+    c = float(np.dot(a, b))
+    if c < -1 + 1e-9:  # opposite: half a turn about any axis perpendicular to a
+        axis = np.cross(a, [1.0, 0, 0] if abs(a[0]) < 0.9 else [0, 1.0, 0])
+        return Rotation.from_rotvec(np.pi * axis / np.linalg.norm(axis)).as_matrix()
+    K = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+    return np.eye(3) + K + K @ K / (1 + c)
+
+
 def _rollout(primitive: Primitive, dt: float, start: tuple, goal: tuple,
-             tau: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    t, P, Q = primitive.rollout(dt=dt, start=start, goal=goal, tau=tau)
+             tau: float, mapping: str = "dmp") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Rollout in the robot frame.
+
+    ``"dmp"``: the DMP's own start/goal generalization (position and orientation set to the
+    robot's). ``"similarity"``: the orientation as in ``"dmp"``; the position is the DMP's
+    reproduction of its demonstration mapped by the similarity transform (rotation + uniform
+    scale) that takes the demonstrated start -> goal displacement onto the robot's, so the path
+    keeps the demonstration's proportions (a human reach that dips 10 cm on a 30 cm reach dips
+    in proportion on the robot's, instead of by the same 10 cm).
+    """
+    if mapping == "similarity":
+        t, P, Q = primitive.rollout(dt=dt, start=(None, start[1]), goal=(None, goal[1]),
+                                    tau=tau)
+        P = np.asarray(P, float)
+        d_demo = P[-1] - P[0]
+        d_robot = np.asarray(goal[0], float) - np.asarray(start[0], float)
+        if np.linalg.norm(d_demo) > 0.01 and np.linalg.norm(d_robot) > 1e-6:
+            A = np.linalg.norm(d_robot) / np.linalg.norm(d_demo) * _aligning_rotation(
+                d_demo, d_robot)
+            P = start[0] + (P - P[0]) @ A.T
+        else:  # a (nearly) stationary demonstration: its goal change is the DMP's
+            t, P, Q = primitive.rollout(dt=dt, start=start, goal=goal, tau=tau)
+    elif mapping == "dmp":
+        t, P, Q = primitive.rollout(dt=dt, start=start, goal=goal, tau=tau)
+    else:
+        raise ValueError(f"mapping must be one of {MAPPINGS}, not {mapping!r}")
     t, P, Q = np.asarray(t, float), np.asarray(P, float), np.asarray(Q, float)
     if P.ndim != 2 or P.shape[1] != 3 or Q.shape != (len(P), 4) or len(t) != len(P):
         raise ValueError(f"rollout returned shapes t{t.shape}, P{P.shape}, Q{Q.shape}")
@@ -94,7 +134,8 @@ def plan_segment(label: str, primitive: Primitive, kin: ArmKinematics, q_start: 
                  start: tuple[np.ndarray, np.ndarray], goal: tuple[np.ndarray, np.ndarray],
                  dt: float, tau: float = 1.0, margin: float = 0.8,
                  ik_tolerance: tuple[float, float] = (1e-3, np.deg2rad(1.0)),
-                 min_tau: float = 0.02) -> SegmentPlan:
+                 min_tau: float = 0.02, mapping: str = "dmp",
+                 floor: float | None = None) -> SegmentPlan:
     """Roll out ``primitive`` from ``start`` to ``goal`` (p, R), run the IK, time-scale.
 
     Raises
@@ -103,6 +144,10 @@ def plan_segment(label: str, primitive: Primitive, kin: ArmKinematics, q_start: 
         When the IK cannot follow the path within the joint limits (a residual above
         ``ik_tolerance``): the primitive leaves the Jaco's workspace; or when the speed limits
         would need ``tau < min_tau``.
+
+    ``floor`` (m): the target never goes below this height (a virtual floor above the table:
+    a learned dip of the reach would drive the hand into the table, one of the transport would
+    press the grasped bottle into it).
     """
     qs = (start[0], Rotation.from_matrix(start[1]).as_quat())
     qg = (goal[0], Rotation.from_matrix(goal[1]).as_quat())
@@ -111,7 +156,9 @@ def plan_segment(label: str, primitive: Primitive, kin: ArmKinematics, q_start: 
     # sampling), then plan at dt and refine tau until the ratio is within the margin
     for i in range(6):
         h = 5 * dt if i == 0 else dt
-        t, P, R = _rollout(primitive, h, qs, qg, tau)
+        t, P, R = _rollout(primitive, h, qs, qg, tau, mapping)
+        if floor is not None:
+            P[:, 2] = np.maximum(P[:, 2], floor)
         q, err = track(kin, P, R, q_start)
         bad = (err[:, 0] > ik_tolerance[0]) | (err[:, 1] > ik_tolerance[1])
         if bad.any():  # checked first: an infeasible path must not be "slowed down" forever

@@ -123,7 +123,7 @@ def _build_mjcf(p: SceneParams) -> mjcf.RootElement:
     wb = root.worldbody
     wb.add("light", pos=[0.4, -0.6, 1.5], dir=[0, 0.4, -1], directional=True)
     wb.add("geom", name="floor", type="plane", size=[2, 2, 0.1], pos=[0, 0, -0.75],
-           material="grid", contype=0, conaffinity=0)
+           material="grid", contype=1, conaffinity=1)  # a dropped bottle lands here
     # Table: top surface at z = 0, the robot base stands on it.
     wb.add("geom", name="table", type="box", size=[0.6, 0.7, 0.025], pos=[0.35, 0, -0.025],
            material="wood", contype=1, conaffinity=1, friction=[0.6, 0.005, 0.0001])

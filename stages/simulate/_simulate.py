@@ -45,6 +45,14 @@ class ControlParams:
     grasp_height : fraction of the bottle's height of the grasp (0.5: mid-height).
     grasp_depth : m the bottle's axis lies beyond the grip site, towards the palm.
     tau : the DMPs' temporal scaling before speed limiting (1: the demonstration's duration).
+    mapping : ``"dmp"`` (the DMP's start/goal generalization) or ``"similarity"`` (the
+        reproduction mapped by the similarity taking its start -> goal onto the robot's);
+        see ``_mapping._rollout``. ``transport_mapping``: the transport's ("" = ``mapping``);
+        default ``"similarity"``: the robot's lift (0.2 m up) differs in direction and length
+        from a human transport (to the mouth: ~0.45 m up, back and inwards), and the DMP's own
+        goal change then bends the lift into a horizontal drag of the grasped bottle; mapped
+        by similarity it stays a lift (19 of 20 real ue_adl drinking trials lifted and held vs
+        18 with ``"dmp"``; benchmarks/bench_simulate.py).
     speed_margin : fraction of the joint speed limits the reference may use.
     close_time, hold_time : s.
     finger_speed : rad/s commanded to the finger velocity actuators when opening/closing.
@@ -63,6 +71,8 @@ class ControlParams:
     grasp_depth: float = 0.01
     tau: float = 1.0
     speed_margin: float = 0.8
+    mapping: str = "dmp"
+    transport_mapping: str = "similarity"
     close_time: float = 1.0
     hold_time: float = 1.0
     finger_speed: float = 2.0
@@ -203,10 +213,16 @@ def simulate(primitives: Mapping[str, Primitive] | Sequence[Primitive],
     pl = pg + np.array([0.0, 0.0, cp.lift_height])
     _feasibility.check(kin, sp, (pg, Rg), (pl, Rg))
 
+    # virtual floors: neither segment's target goes below the grasp height (the bottle stands
+    # on the table 0.1 m below; a learned dip would drive the hand into the table or press the
+    # grasped bottle into it)
     reach = plan_segment(reach_label, reach_dmp, kin, q_home, (p0, R0), (pg, Rg), dt,
-                         cp.tau, cp.speed_margin)
+                         cp.tau, cp.speed_margin, mapping=cp.mapping,
+                         floor=float(min(p0[2], pg[2])))
     transport = plan_segment(transport_label, transport_dmp, kin, reach.q[-1],
-                             (reach.P[-1], reach.R[-1]), (pl, Rg), dt, cp.tau, cp.speed_margin)
+                             (reach.P[-1], reach.R[-1]), (pl, Rg), dt, cp.tau, cp.speed_margin,
+                             mapping=cp.transport_mapping or cp.mapping,
+                             floor=float(reach.P[-1, 2]))
     every = max(1, round(1.0 / (cp.record_rate * dt)))
     sched = build_schedule(reach, transport, dt, cp.close_time, cp.hold_time, cp.finger_speed,
                            every)

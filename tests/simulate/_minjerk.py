@@ -9,17 +9,19 @@ from scipy.spatial.transform import Rotation, Slerp
 class MinimumJerk:
     """Straight-line minimum-jerk position (Flash & Hogan 1985), slerp orientation, same profile.
 
-    ``rollout(dt, start=(p, q), goal=(p, q), tau)`` lasts ``duration / tau`` like a DMP.
+    ``rollout(dt, start=(p, q), goal=(p, q), tau)`` lasts ``duration / tau`` like a DMP; a None
+    (or a None part of a pair) takes the "demonstrated" ``start`` / ``goal`` given at creation.
     """
 
     def __init__(self, duration: float = 2.0, start=None, goal=None) -> None:
+        identity = np.array([0.0, 0.0, 0.0, 1.0])
         self.duration = duration
-        self.start = start
-        self.goal = goal
+        self.start = start if start is not None else (np.zeros(3), identity)
+        self.goal = goal if goal is not None else (np.array([0.1, 0.0, 0.0]), identity)
 
     def rollout(self, dt, start=None, goal=None, tau=1.0):
-        start = start if start is not None else self.start
-        goal = goal if goal is not None else self.goal
+        start = _merge(start, self.start)
+        goal = _merge(goal, self.goal)
         T = self.duration / tau
         n = round(T / dt) + 1
         t = np.arange(n) * dt
@@ -30,3 +32,10 @@ class MinimumJerk:
         P = p0 + s[:, None] * (p1 - p0)
         slerp = Slerp([0.0, 1.0], Rotation.from_quat([q0, q1]))
         return t, P, slerp(s).as_quat()
+
+
+def _merge(given, default):
+    if given is None:
+        return default
+    p, q = given
+    return (default[0] if p is None else p, default[1] if q is None else q)

@@ -70,3 +70,42 @@ def test_slow_primitive_is_not_sped_up(kin):
 def test_path_out_of_the_workspace_is_an_input_error(kin):
     with pytest.raises(InputError, match="leaves the Jaco's workspace"):
         _plan(kin, MinimumJerk(3.0), np.array([0.8, 0.0, -0.2]))
+
+
+class _Dip(MinimumJerk):
+    """A straight minimum-jerk path with a dip of ``depth`` (m) below it at mid-path."""
+
+    def __init__(self, duration, depth, start=None, goal=None):
+        super().__init__(duration, start, goal)
+        self.depth = depth
+
+    def rollout(self, dt, start=None, goal=None, tau=1.0):
+        t, P, Q = super().rollout(dt, start, goal, tau)
+        P = P.copy()
+        P[:, 2] -= self.depth * np.sin(np.pi * t / t[-1])
+        return t, P, Q
+
+
+def test_virtual_floor_keeps_the_target_above(kin):
+    q0 = np.array(SceneParams().home_q)
+    p0, R0 = kin.forward(q0)
+    goal = p0 + np.array([0.1, 0.05, 0.0])
+    free = plan_segment("transport", _Dip(6.0, 0.03), kin, q0, (p0, R0), (goal, R0), 0.002)
+    assert free.P[:, 2].min() < p0[2] - 0.029
+    floored = plan_segment("transport", _Dip(6.0, 0.03), kin, q0, (p0, R0), (goal, R0), 0.002,
+                           floor=float(p0[2]))
+    assert floored.P[:, 2].min() >= p0[2] - 1e-12
+
+
+def test_similarity_mapping_scales_the_path_in_proportion(kin):
+    """Demo: 0.1 m along x with a 2 cm dip; robot: 0.2 m along x -> the dip becomes 4 cm."""
+    q0 = np.array(SceneParams().home_q)
+    p0, R0 = kin.forward(q0)
+    q_xyzw = np.array([0.0, 0.0, 0.0, 1.0])
+    demo = _Dip(6.0, 0.02, start=(np.zeros(3), q_xyzw), goal=(np.array([0.1, 0, 0]), q_xyzw))
+    goal = p0 + np.array([0.2, 0.0, 0.0])
+    plan = plan_segment("reach", demo, kin, q0, (p0, R0), (goal, R0), 0.002,
+                        mapping="similarity")
+    np.testing.assert_allclose(plan.P[0], p0, atol=1e-12)
+    np.testing.assert_allclose(plan.P[-1], goal, atol=1e-9)
+    assert p0[2] - plan.P[:, 2].min() == pytest.approx(0.04, rel=1e-3)
