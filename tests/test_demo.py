@@ -1,0 +1,73 @@
+"""`make demo` in a reduced form (one bottle, no rendering): fresh synthetic data, then cached."""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+
+from pipeline.config import load_graph
+from pipeline.log import LogReader
+from pipeline.runner import run_graph
+from stages.synth import write_synthetic
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _toml(value: object) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(value, list):
+        return "[" + ", ".join(_toml(v) for v in value) + "]"
+    return repr(value)
+
+
+def _reduced_demo_config(tmp: Path) -> Path:
+    cfg = tomllib.loads((ROOT / "data" / "demo.toml").read_text())
+    synth = tmp / "synth"
+    write_synthetic(synth, seed=0)
+    demos = cfg["demo"]
+    cfg["pipeline"]["out"] = str(tmp / "out")
+    cfg["simulate"]["bottles"] = cfg["simulate"]["bottles"][:1]
+    cfg["simulate"]["render"] = False
+    lines = []
+    for section, table in cfg.items():
+        if section == "demo":
+            continue
+        lines.append(f"[{section}]")
+        lines += [f"{k} = {_toml(v)}" for k, v in table.items()]
+    for d in demos:
+        lines.append("[[demo]]")
+        for k, v in d.items():
+            if k == "path":
+                v = str(synth / Path(v).name)
+            lines.append(f"{k} = {_toml(v)}")
+    path = tmp / "demo.toml"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def test_bundled_demo_config_builds_the_whole_graph() -> None:
+    graph = load_graph(ROOT / "data" / "demo.toml")
+    stages = {n.stage for n in graph.nodes.values()}
+    assert stages == {"ingest", "mirror", "fit", "generalize", "simulate", "evaluate"}
+
+
+def test_reduced_demo_runs_end_to_end_and_then_is_cached(tmp_path: Path) -> None:
+    cfg = _reduced_demo_config(tmp_path)
+    graph = load_graph(cfg)
+    first = run_graph(graph, jobs=1)
+    failed = [(r.node, r.summary) for r in first if r.status != "ran"]
+    assert not failed
+    ev = LogReader(graph.nodes["evaluate"].output)
+    assert ev.provenance.info["failed"] == []  # every check of the report passed
+    status = next(iter(ev.messages("/eval/metrics"))).msg.status
+    names = {s.name for s in status}
+    assert any(n.startswith("simulate") for n in names)
+    lifted = [float(kv.value) for s in status for kv in s.values
+              if kv.key == "simulation.lifted_height_m"]
+    assert lifted and min(lifted) >= 0.15
+    assert (graph.out / "report" / "report.html").stat().st_size > 10_000
+    again = run_graph(load_graph(cfg), jobs=1)
+    assert {r.status for r in again} == {"cached"}
