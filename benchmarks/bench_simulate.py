@@ -19,7 +19,12 @@ Optionally the 5x5 bottle grid success rate:
   queried at the library's mean task parameter plus the grasp pose's offset from the grid
   centre (body frame and robot_base share x forward, y left, z up).
 
-Run: ``.venv/bin/python benchmarks/bench_simulate.py [R] [--grid] [--grid-lwr]``.
+``--real``: every ue_adl drinking trial (ADL001/ADL002, left and right arm, 5 each; left
+trials mirrored onto the right): CartesianDMPs fitted to its first two movements (reach to the
+cup, bring it up) grasp and lift the default bottle; ``--mapping dmp|similarity`` sets the
+transport's mapping (default similarity).
+
+Run: ``.venv/bin/python benchmarks/bench_simulate.py [R] [--grid] [--grid-lwr] [--real]``.
 Goals: >= 10x real time on 2 cores; >= 90 % of the grid lifted and held.
 """
 
@@ -104,6 +109,44 @@ def _print_grid(title: str, g) -> None:
         print(f"  ({xy[0]:.3f}, {xy[1]:+.3f}) {'ok  ' if ok else 'FAIL'} {what}")
 
 
+def real_trials(transport_mapping: str) -> None:
+    """Grasp-and-lift with DMPs fitted to each real ue_adl drinking trial (module docstring)."""
+    from pipeline.datadir import data_dir
+    from stages.errors import InputError
+    from stages.ingest import ingest_file
+    from stages.mirror import mirror
+
+    root = data_dir() / "ue_adl"
+    ok = 0
+    n = 0
+    for subject in ("ADL001", "ADL002"):
+        for arm in ("L", "R"):
+            for k in range(1, 6):
+                name = f"{subject}D{arm}{k}.csv"
+                demo = mirror(ingest_file(root / name, body=f"{arm}HAN"))
+                labels = [s.label for s in demo.segments]
+                prims = {}
+                for role, label in (("reach", labels[0]), ("transport", labels[1])):
+                    seg = demo.segment(label)
+                    prims[role] = CartesianDMP(n_basis=50).fit(seg.t - seg.t[0], seg.position,
+                                                               seg.orientation)
+                n += 1
+                try:
+                    r = simulate(prims, control_params=ControlParams(
+                        transport_mapping=transport_mapping))
+                except InputError as e:
+                    print(f"  {name} REFUSED {e.line()}")
+                    continue
+                m = r.metrics
+                ok += int(m["success"])
+                print(f"  {name} {'ok  ' if m['success'] else 'FAIL'} lifted "
+                      f"{m['lifted_height_m']:.3f} m, slip {m['slip_mm']:.1f} mm, tracking RMS "
+                      f"{m['tracking_rms_mm']:.2f} mm / {m['tracking_rms_deg']:.2f} deg, taus "
+                      f"{r.info['tau_reach']:.2f} {r.info['tau_transport']:.2f}")
+    print(f"real ue_adl drinking trials (transport mapping {transport_mapping}): "
+          f"{ok}/{n} lifted and held")
+
+
 def main(argv: list[str]) -> None:
     reps = int(argv[0]) if argv and argv[0].isdigit() else 3
     prims = synthetic_primitives()
@@ -133,6 +176,9 @@ def main(argv: list[str]) -> None:
         print(f"LWR library: {len(X)} synthetic demonstrations, reach ends (body frame) "
               f"{X.round(3).tolist()}")
         _print_grid("5x5 grid, LWR-generalized DMPs", run_grid(primitives_for, GRID_X, GRID_Y))
+    if "--real" in argv:
+        mapping = argv[argv.index("--mapping") + 1] if "--mapping" in argv else "similarity"
+        real_trials(mapping)
 
 
 if __name__ == "__main__":

@@ -22,7 +22,8 @@ from dataclasses import dataclass
 from typing import Any, Protocol
 
 import numpy as np
-from scipy.spatial.transform import Rotation
+from scipy.interpolate import CubicSpline
+from scipy.spatial.transform import Rotation, RotationSpline
 
 from stages.errors import InputError
 from stages.simulate._ik import ArmKinematics, track
@@ -70,7 +71,7 @@ class SegmentPlan:
     """A Cartesian segment turned into a joint reference at the simulation time step."""
 
     label: str
-    t: np.ndarray  # (N,) s from the segment start
+    t: np.ndarray  # (N,) s from the segment start, at the simulation step
     P: np.ndarray  # (N, 3) target positions
     R: np.ndarray  # (N, 3, 3) target rotations
     q: np.ndarray  # (N, 6) joint reference
@@ -78,7 +79,7 @@ class SegmentPlan:
     qdd: np.ndarray
     tau: float  # the DMP temporal scaling used
     speed_ratio: float  # max |qd| / limit of the reference
-    ik_error: np.ndarray  # (N, 2) residual m, rad
+    ik_error: np.ndarray  # (K, 2) residual m, rad at the IK samples (100 Hz)
 
 
 MAPPINGS = ("dmp", "similarity")
@@ -154,9 +155,13 @@ def plan_segment(label: str, primitive: Primitive, kin: ArmKinematics, q_start: 
     vmax = MAX_VELOCITY
     # first estimate the speed ratio on a 5x coarser rollout (joint speeds do not depend on the
     # sampling), then plan at dt and refine tau until the ratio is within the margin
-    for i in range(6):
-        h = 5 * dt if i == 0 else dt
+    # the IK runs on the rollout at the record rate (h = 5 dt, 100 Hz); the joint path is then
+    # a cubic spline through those samples, evaluated with its first and second derivatives
+    # at the simulation step (smooth qd and qdd references for the computed torque)
+    h = 5 * dt
+    for _ in range(8):
         t, P, R = _rollout(primitive, h, qs, qg, tau, mapping)
+        t = t - t[0]
         if floor is not None:
             P[:, 2] = np.maximum(P[:, 2], floor)
         q, err = track(kin, P, R, q_start)
@@ -167,19 +172,31 @@ def plan_segment(label: str, primitive: Primitive, kin: ArmKinematics, q_start: 
                 f"{label}: the path leaves the Jaco's workspace at t = {t[k]:.2f} s "
                 f"(target {np.round(P[k], 3).tolist()} m; IK residual {err[k, 0] * 1e3:.1f} mm, "
                 f"{np.rad2deg(err[k, 1]):.1f} deg within the joint limits)"))
-        qd = np.gradient(q, h, axis=0) if len(q) > 1 else np.zeros_like(q)
-        ratio = float(np.max(np.abs(qd) / vmax))
-        if ratio > margin * 1.001:
-            tau *= margin / ratio
-            if tau < min_tau:
-                raise InputError(None, (
-                    f"{label}: the primitive would have to be slowed down more than "
-                    f"{1 / min_tau:.0f}x to keep the joint speeds within the Jaco's limits "
-                    "(the path passes near a singularity or a joint limit)"))
-        elif i > 0:
+        tf, qf, qdf, qddf, Pf, Rf = _fine(t, q, P, R, dt)
+        ratio = float(np.max(np.abs(qdf) / vmax))
+        if ratio <= margin * 1.001:
             break
+        tau *= margin / ratio
+        if tau < min_tau:
+            raise InputError(None, (
+                f"{label}: the primitive would have to be slowed down more than "
+                f"{1 / min_tau:.0f}x to keep the joint speeds within the Jaco's limits "
+                "(the path passes near a singularity or a joint limit)"))
     else:
         raise InputError(None, f"{label}: could not time-scale the primitive below "
                          f"{margin:.0%} of the Jaco's joint speed limits")
-    qdd = np.gradient(qd, dt, axis=0) if len(q) > 1 else np.zeros_like(q)
-    return SegmentPlan(label, t - t[0], P, R, q, qd, qdd, float(tau), ratio, err)
+    return SegmentPlan(label, tf, Pf, Rf, qf, qdf, qddf, float(tau), ratio, err)
+
+
+def _fine(t: np.ndarray, q: np.ndarray, P: np.ndarray, R: np.ndarray,
+          dt: float) -> tuple[np.ndarray, ...]:
+    """Joint path, its derivatives and the Cartesian targets at the simulation step ``dt``."""
+    n = int(np.floor(t[-1] / dt + 1e-9)) + 1
+    tf = np.arange(n) * dt
+    if len(t) < 4:
+        z = np.zeros((n, q.shape[1]))
+        return tf, np.repeat(q[-1:], n, 0), z, z, np.repeat(P[-1:], n, 0), \
+            np.repeat(R[-1:], n, 0)
+    cs = CubicSpline(t, q, axis=0)
+    Rf = RotationSpline(t, Rotation.from_matrix(R))(tf).as_matrix()
+    return tf, cs(tf), cs(tf, 1), cs(tf, 2), CubicSpline(t, P, axis=0)(tf), Rf

@@ -55,8 +55,9 @@ def test_fast_primitive_is_slowed_to_the_speed_margin(kin):
     assert plan.tau < 1.0
     ratio = np.max(np.abs(plan.qd) / MAX_VELOCITY)
     assert ratio <= 0.8 * 1.001
-    # the DMP's path is the same, only slower: duration = 0.5 s / tau (one sample of rounding)
-    assert plan.t[-1] == pytest.approx(0.5 / plan.tau, abs=0.002)
+    # the DMP's path is the same, only slower: duration = 0.5 s / tau, up to half a sample of
+    # the 100 Hz rollout the IK runs on
+    assert plan.t[-1] == pytest.approx(0.5 / plan.tau, abs=0.005 + 1e-9)
     # joint speeds scale with tau, so the margin is met closely, not by a wide slowdown
     assert ratio > 0.8 * 0.95
 
