@@ -10,6 +10,12 @@ orientation profile relative to the new start and goal orientations (Ude et al. 
   (:func:`grasp_pose`);
 * transport: from where the reach ended to the grasp pose raised by ``lift_height``.
 
+Position mapping (``_rollout``): ``"dmp"`` uses the DMP's own goal change; ``"similarity"``
+maps the DMP's reproduction by the rotation + uniform scale taking its start -> goal onto the
+robot's (the simulate core uses ``"dmp"`` for the reach and ``"similarity"`` for the transport
+by default). A virtual floor at the grasp height keeps both targets above the table.
+The IK runs at 100 Hz; the joint reference is a cubic spline through it (``_fine``).
+
 Time scaling: a DMP run at ``tau`` takes ``T / tau``, the same path (DESIGN.md). Joint speeds of
 the path are proportional to ``tau``, so the IK's joint path is computed at ``tau``, its peak
 speed ratio ``r = max_i |qd_i| / qd_max,i`` measured and ``tau`` multiplied by ``margin / r`` until
