@@ -34,6 +34,9 @@ from stages.ingest import FORMATS
 @click.option("--degrees", is_flag=True, default=None, help="Generic CSV: angles in degrees.")
 @click.option("--time-unit", default=None, metavar="s|ms|us|ns", help="Generic CSV: time unit.")
 @click.option("--scale", default=None, metavar="UNIT|M_PER_UNIT", help="BVH: length unit.")
+@click.option("--frame", default=None, metavar="FRAME",
+              help="Bags / MCAP with tf: the pose of the --body frame relative to this ancestor "
+              "frame (the tf chain composed), instead of its parent.")
 @click.option("--units", default=None, type=click.Choice(["mm", "cm", "m"]),
               help="Override the file's length unit.")
 @click.option("--max-gap", default=0.1, show_default=True, type=float, metavar="S",
@@ -51,6 +54,12 @@ from stages.ingest import FORMATS
 @click.option("--trim", "trim_threshold", default=0.03, show_default=True, type=float,
               metavar="FRACTION", help="Trim onset/offset at this fraction of peak hand speed; "
               "0: no trimming.")
+@click.option("--trim-min-duration", default=0.1, show_default=True, type=float, metavar="S",
+              help="Shortest run above the trim threshold that counts (tremor, glitches and "
+              "filter edges are shorter).")
+@click.option("--trim-lowpass", "trim_lowpass_hz", default=6.0, show_default=True, type=float,
+              metavar="HZ", help="Low-pass of the trim speed only (below tremor, 8-12 Hz); 0: "
+              "none.")
 @click.option("--trim-marker", default=None, metavar="NAME",
               help="Trim by this marker's speed (e.g. the fingertip RFTP).")
 @click.option("--segments", default="auto", show_default=True, metavar="auto|none|FILE.json",

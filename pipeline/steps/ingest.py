@@ -27,6 +27,7 @@ READER_OPTIONS: dict[str, Any] = {
     "joints": None,  # generic CSV: joint-angle columns -> /demo/joints
     "time_unit": None,  # generic CSV: s|ms|us|ns
     "scale": None,  # BVH: metres per unit or a unit name
+    "frame": None,  # bags / MCAP: compose the tf chain of --body from this ancestor frame
 }
 DEFAULTS: dict[str, Any] = {"format": "auto", **_CLEAN_DEFAULTS, **READER_OPTIONS}
 FILE_PARAMS = ("segments",)

@@ -9,7 +9,8 @@ The hand pose comes from one of
   ``frame``, the composed chain from any ancestor frame (:mod:`stages.ingest._tf`).
 
 Sample times are the message header stamps (the log time where a stamp is zero), sorted; ``t``
-counts from the first stamp and ``start_time_ns`` is that stamp. ROS lengths are metres (REP 103).
+counts from the first stamp and ``start_time_ns`` is that stamp. ROS lengths are metres and
+world frames z up (REP 103), so ``info["up_axis"] = "z"`` by that convention.
 
 ``rosbags.highlevel.AnyReader`` reads all of these: a ``.bag`` file is ROS 1, anything else
 ROS 2 (a bag directory with ``metadata.yaml``, or a single ``.db3`` / ``.mcap`` file). A file whose
@@ -284,5 +285,6 @@ def read_bag(
         rate=rate,
         start_time_ns=int(stamps[0]),
         warnings=warnings,
-        info={"format": "mcap" if suffix == ".mcap" else "bag", **facts},
+        info={"format": "mcap" if suffix == ".mcap" else "bag", **facts,
+              "up_axis": "z", "up_axis_source": "convention (ROS REP 103: z up)"},
     )

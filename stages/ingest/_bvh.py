@@ -23,7 +23,10 @@ unit among metres, centimetres, millimetres, inches and CMU units that makes it 
 person's height (1.7 m). CMU units (the CMU Graphics Lab database, and the BVH conversions of it)
 are ``0.0254 / 0.45 = 0.056444`` m (inches / 0.45; the same constant as dm_control's
 ``suite/utils/parse_amc.py``). Axes are kept as the file has them (CMU: y up); the capture frame is
-right-handed already.
+right-handed already. BVH's convention is y up (Meredith & Maddock 2001: the rest pose stands
+along +y), so ``info["up_axis"] = "y"``. Every joint frame of a BVH skeleton is the world frame in
+the rest pose, on the left side as on the right, so a joint's orientation reflects as
+``M R M`` (``info["hand_frame_flip"] = "conjugate"`` for the mirror stage).
 
 No library is used: ``bvh`` (PyPI, last release 2017) only tokenizes, and the others pull in
 rendering or GLM dependencies; this parser is small and is checked against an independent
@@ -220,5 +223,8 @@ def read_bvh(
             "rest_height_units": height,
             "joints": list(sk.names),
             "frame_time": sk.frame_time,
+            "up_axis": "y",
+            "up_axis_source": "convention (BVH: y up)",
+            "hand_frame_flip": "conjugate",
         },
     )

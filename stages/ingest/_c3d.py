@@ -4,6 +4,11 @@
 ``LABELS2``... for more than 255 points), the unit from ``POINT:UNITS``, the rate from
 ``POINT:RATE``. A point whose residual is negative (the C3D convention for "not seen") or that is
 NaN is a gap. A file without ``POINT:UNITS`` gets its unit inferred from the magnitudes.
+
+The vertical: ``POINT:Y_SCREEN`` names the axis a viewer draws upwards (``+Z`` in the pyomeca
+file; C3D manual, "POINT:X_SCREEN and POINT:Y_SCREEN"), so it becomes ``info["up_axis"]``
+(``"z"``, ``"-y"``, ...); without it, ``"z"`` by the convention of Vicon and Qualisys, the
+systems that write most C3D files. ``info["up_axis_source"]`` says which.
 """
 
 from __future__ import annotations
@@ -125,6 +130,7 @@ def _parse(path: str) -> dict[str, Any] | str:
             "rate": _value(point, "RATE"),
             "units": _value(point, "UNITS"),
             "first": int(c["header"]["points"]["first_frame"]),
+            "y_screen": [str(v) for v in (_value(point, "Y_SCREEN") or [])],
         }
     except (RuntimeError, ValueError, KeyError, IndexError, TypeError, OSError, MemoryError) as e:
         msg = str(e).splitlines()[0][:80] if str(e) else type(e).__name__
@@ -174,6 +180,14 @@ def _parse_isolated(path: str | os.PathLike[str], timeout: float = TIMEOUT_S) ->
 def _value(group: dict, key: str) -> object:
     entry = group.get(key)
     return None if entry is None else entry.get("value")
+
+
+def screen_up(y_screen: list[str]) -> tuple[str, str]:
+    """``info["up_axis"]`` and its source from ``POINT:Y_SCREEN`` (e.g. ``["+Z"]`` -> ``"z"``)."""
+    v = y_screen[0].strip().lower() if y_screen else ""
+    if len(v) == 2 and v[0] in "+-" and v[1] in "xyz":
+        return v.lstrip("+"), f"POINT:Y_SCREEN {y_screen[0].strip()}"
+    return "z", "convention (z up: Vicon, Qualisys); no usable POINT:Y_SCREEN"
 
 
 def read_c3d(path: str | os.PathLike[str]) -> MarkerRecording:
@@ -233,6 +247,7 @@ def read_c3d(path: str | os.PathLike[str]) -> MarkerRecording:
 
         units, source = infer_units(markers), "inferred"
         warnings.append(f"no POINT:UNITS: length unit inferred as {units!r} from the magnitudes")
+    up, up_source = screen_up(parsed.get("y_screen") or [])
     frames = check_frames(path, first + np.arange(points.shape[2]))
     t = (frames - frames[0]) / rate
     return MarkerRecording(
@@ -246,5 +261,6 @@ def read_c3d(path: str | os.PathLike[str]) -> MarkerRecording:
         start_time_ns=0,
         warnings=warnings,
         info={"format": FORMAT, "rate_hz": rate, "first_frame": int(frames[0]),
-              "reader": f"ezc3d {_ezc3d_version()}"},
+              "reader": f"ezc3d {_ezc3d_version()}", "up_axis": up,
+              "up_axis_source": up_source},
     )

@@ -11,11 +11,22 @@ Steps, in order, each configurable and each recorded in ``Demonstration.info`` (
 6. a uniform time base at ``rate`` Hz (snapped to frame numbers when the data is uniform, else
    resampled);
 7. Kabsch fit of the cluster -> hand pose, quaternion sign continuity;
-8. onset/offset trimming by a hand-speed threshold (:mod:`._trim`);
+8. onset/offset trimming by a hand-speed threshold held for a minimum duration (:mod:`._trim`);
+   with a label file the kept range is widened to cover every labelled segment (the labels say
+   what the demonstration is: a labelled final "hold", where the hand is still, is kept);
 9. segments from a label file or the speed minima (:mod:`._segment`).
 
 A :class:`PoseRecording` (BVH joint, generic CSV, bags) goes through the same steps 1, 4-6, 8, 9
 on its pose (orientation interpolated by slerp, filtered component-wise and renormalised).
+
+Facts for the mirror stage (read by :mod:`stages.mirror`): ``info["up_axis"]`` (``"z"``,
+``"y"``, ``"-y"``, ...) where the reader knows the capture's vertical -- from the file (C3D
+``POINT:Y_SCREEN``) or by the format's convention (Vicon, Qualisys, C3D without it, ROS: z; BVH:
+y; ``info["up_axis_source"]`` says which; TRC and generic CSV: not set) -- and
+``info["hand_frame_flip"]``, how the hand frame of the other arm relates to this one's mirror
+image: ``"z"`` for a marker-cluster fit (x towards the first marker, z the normal of the first
+three: a mirror-placed cluster has x and y mirrored and z negated), ``"conjugate"`` for BVH
+joints (``M R M``: the joint frames are the world axes in the rest pose on both sides).
 """
 
 from __future__ import annotations
@@ -47,6 +58,8 @@ DEFAULTS: dict[str, Any] = {
     "lowpass_order": 2,
     "rate": None,  # Hz of the output; None: the recording's rate
     "trim_threshold": 0.03,  # fraction of peak hand speed; 0: no trimming
+    "trim_min_duration": 0.1,  # s: shortest run above the threshold that counts (_trim)
+    "trim_lowpass_hz": 6.0,  # Hz: low-pass of the trim reference before its speed; 0: none
     "trim_marker": None,  # speed of this marker instead of the hand position (e.g. RFTP)
     "segments": "auto",  # "auto" (speed minima) | "none" | "speed" | a label-file path
     "segment_prominence": 0.2,
@@ -82,6 +95,8 @@ def _params(params: dict[str, Any] | None, kwargs: dict[str, Any]) -> dict[str, 
     number("rate", 1e-6, 1e7)
     number("segment_prominence", 0, 1, allow_none=False)
     number("segment_min_duration", 0, 1e6, allow_none=False)
+    number("trim_min_duration", 0, 1e6, allow_none=False)
+    number("trim_lowpass_hz", 0, 1e6)
     if not isinstance(p["lowpass_order"], int) or not 1 <= p["lowpass_order"] <= 8:
         raise InputError(None, f"lowpass_order must be an integer 1..8, not {p['lowpass_order']!r}")
     return p
@@ -115,6 +130,11 @@ def ingest(
     p = _params(params, kwargs)
     path = recording.path
     info: dict[str, Any] = {"source_format": recording.info.get("format", "")}
+    if recording.info.get("up_axis"):
+        info["up_axis"] = recording.info["up_axis"]
+        info["up_axis_source"] = recording.info.get("up_axis_source", "reader")
+    if recording.info.get("hand_frame_flip"):
+        info["hand_frame_flip"] = recording.info["hand_frame_flip"]
     warnings = list(recording.warnings)
     unit = p["units"] or recording.units
     try:
@@ -137,18 +157,41 @@ def ingest(
         orientation = _filter.quaternion_continuity(_cluster.rotation_to_quaternion(fit.R))
         res = fit.residual
         info["fit_residual_filtered_rms_mm"] = round(float(np.sqrt(np.mean(res**2))) * 1e3, 4)
+        # a mirror-placed cluster on the other hand gives the same x, y mirrored and z negated
+        # (z is the normal of the first three markers): the mirror stage's hand flip "z"
+        info["hand_frame_flip"] = "z"
     else:
         position, orientation = ch.position, ch.orientation
     joints = ch.joints
+    # --- labelled segments (read first: trimming keeps every labelled segment whole) ----------
+    seg = p["segments"]
+    labelled: list = []
+    if seg not in (None, "none", "auto", "speed"):
+        labels = _segment.read_label_file(seg)
+        if recording.frames is None:
+            raise InputError(seg, "the recording has no frame numbers to match the label file")
+        labelled = _segment.segments_from_labels(seg, labels, ch.frame_numbers, ch.frame_times)
     # --- trimming ----------------------------------------------------------------------------
     lo, hi = 0, len(t) - 1
     thr = p["trim_threshold"]
     trim_ref = ch.trim_track if ch.trim_track is not None else position
     if thr and trim_ref is not None and len(t) > 2:
-        lo, hi = _trim.onset_offset(t, trim_ref, thr)
-        info["trim"] = {"threshold": thr, "reference": p["trim_marker"] or "hand position",
-                        "onset_s": round(float(t[lo]), 6), "offset_s": round(float(t[hi]), 6),
-                        "samples_removed": int(lo + len(t) - 1 - hi)}
+        lo, hi = _trim.onset_offset(t, trim_ref, thr, p["trim_min_duration"],
+                                    p["trim_lowpass_hz"])
+        info["trim"] = {"threshold": thr, "min_duration_s": p["trim_min_duration"],
+                        "speed_lowpass_hz": p["trim_lowpass_hz"] or 0.0,
+                        "rule": "first/last run of speed >= threshold x sustained peak lasting "
+                        ">= min_duration",
+                        "reference": p["trim_marker"] or "hand position",
+                        "speed_onset_s": round(float(t[lo]), 6),
+                        "speed_offset_s": round(float(t[hi]), 6)}
+        if labelled:
+            lo2 = min(lo, int(np.searchsorted(t, min(x.start for x in labelled) - 1e-9)))
+            hi2 = max(hi, int(np.searchsorted(t, max(x.end for x in labelled) + 1e-9)) - 1)
+            info["trim"]["widened_to_labels"] = bool(lo2 < lo or hi2 > hi)
+            lo, hi = lo2, min(hi2, len(t) - 1)
+        info["trim"].update(onset_s=round(float(t[lo]), 6), offset_s=round(float(t[hi]), 6),
+                            samples_removed=int(lo + len(t) - 1 - hi))
     else:
         info["trim"] = {"threshold": thr, "applied": False,
                         "why": "disabled" if not thr else "no hand position"}
@@ -160,7 +203,6 @@ def ingest(
     t_out = t[sl]
     # --- segments ----------------------------------------------------------------------------
     segments = []
-    seg = p["segments"]
     if seg in (None, "none"):
         info["segments"] = {"source": "none"}
     elif seg in ("auto", "speed"):
@@ -175,17 +217,11 @@ def ingest(
         else:
             info["segments"] = {"source": "none", "why": "no hand position"}
     else:
-        labels = _segment.read_label_file(seg)
-        frames = recording.frames if recording.frames is not None else None
-        if frames is None:
-            raise InputError(seg, "the recording has no frame numbers to match the label file")
-        all_t = ch.frame_times
-        segs = _segment.segments_from_labels(seg, labels, ch.frame_numbers, all_t)
-        segments, dropped = _segment.clip_segments(segs, float(t_out[0]), float(t_out[-1]))
+        segments, dropped = _segment.clip_segments(labelled, float(t_out[0]), float(t_out[-1]))
         info["segments"] = {"source": os.path.basename(os.fspath(seg)), "count": len(segments),
                             "outside_trimmed_range": dropped}
         if dropped:
-            warnings.append(f"{dropped} labelled segments lie outside the trimmed movement")
+            warnings.append(f"{dropped} labelled segments lie outside the recorded range")
     info["warnings"] = warnings
     info["samples"] = len(t_out)
     info["duration_s"] = round(float(t_out[-1] - t_out[0]), 6)

@@ -6,6 +6,10 @@ a column row ``Frame<TAB>Time<TAB><marker> X<TAB>...``, then one row per frame. 
 ``null`` (or empty cells). The header row is found by its content, not its line number. Older
 exports have no column row: the columns are then the markers of ``MARKER_NAMES`` as X, Y, Z
 triples. QTM writes 3D data in millimetres.
+
+The TSV does not name the vertical; QTM's default global frame (the L-shaped calibration frame
+on the floor) is z up, so ``info["up_axis"] = "z"`` by that convention (``info["up_axis_source"]``
+says so).
 """
 
 from __future__ import annotations
@@ -144,5 +148,6 @@ def read_qualisys(path: str | os.PathLike[str]) -> MarkerRecording:
         start_time_ns=start_ns,
         warnings=warnings,
         info={"format": FORMAT, "rate_hz": rate, "first_frame": int(frames[0]),
-              "time_stamp": header.get("TIME_STAMP", [""])[0]},
+              "time_stamp": header.get("TIME_STAMP", [""])[0],
+              "up_axis": "z", "up_axis_source": "convention (Qualisys Track Manager: z up)"},
     )

@@ -7,7 +7,10 @@
 - Aperture: a thumb-tip and an index-tip marker on the same side (``thumb_tip``/``index_tip``,
   ``Thumb``/``Index``, ``RTHUM``/``RFTP``), or an explicit pair.
 - Body markers for mirror correction: torso and shoulder markers by name (``STRN``, ``CLAV*``,
-  ``C7``, ``T10``, ``XIPH``, ``Back *``, ``[RL]SHO*``, ``*Shoulder*``, ``*Elbow*``, ...).
+  ``C7``, ``T10``, ``XIPH``, ``Back *``, ``[RL]SHO*``, ``*Shoulder*``, ``*Elbow*``, ...), and the
+  skeleton joints at the shoulder and hip joint centres (BVH/CMU ``LeftArm``/``RightArm``,
+  ``LeftUpLeg``/``RightUpLeg``): CMU's ``LeftShoulder`` and ``RightShoulder`` have zero offsets
+  and sit at one point (the clavicles' common root), which gives no left/right direction.
 - Arm: from a body prefix ``R...``/``L...``, else from side-named elbow/shoulder markers.
 """
 
@@ -22,7 +25,8 @@ from stages.errors import InputError
 _SEP = re.compile(r"[ _:\-.]")
 _TORSO = re.compile(
     r"^(STRN|STER\w*|CLAV\w*|C7|T1|T8|T10|XIPH\w*|ACRO\w*|[RL]SHO\d*|[RL]ASI\w*|"
-    r"back([ _].*)?|.*shoulder.*|.*elbow.*|spine\w*|neck|head|hips|.*clavicle.*)$",
+    r"back([ _].*)?|.*shoulder.*|.*elbow.*|spine\w*|neck|head|hips|.*clavicle.*|"
+    r"(left|right)[ _]?(arm|up[ _]?leg))$",
     re.IGNORECASE,
 )
 _THUMB = re.compile(r"^([RL]?)(thumb[ _]?tip|thumb|thum|thm)$", re.IGNORECASE)

@@ -12,6 +12,10 @@ Layout (OpenSim documentation, "Marker (.trc) Files"), tab-separated::
 
 Gaps are empty cells (or NaN). Units come from the ``Units`` field (inferred from the magnitudes,
 with a warning, when it is missing).
+
+No ``info["up_axis"]``: the format does not name the vertical and its writers disagree
+(OpenSim models are y up, files exported from Vicon or Cortex keep z up), so the mirror stage
+takes it from the trunk markers or its ``--up`` option.
 """
 
 from __future__ import annotations

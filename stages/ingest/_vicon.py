@@ -11,6 +11,10 @@ then the section ::
     1,0,12.3,45.6,...                 <- one row per frame; empty cells are gaps
 
 The section ends at a blank line or at the end of the file.
+
+The file does not name the vertical; Vicon Nexus's global frame is z up (the floor is the
+x-y plane after the L-frame calibration), so ``info["up_axis"] = "z"`` by that convention
+(``info["up_axis_source"]`` says so).
 """
 
 from __future__ import annotations
@@ -133,5 +137,6 @@ def read_vicon(path: str | os.PathLike[str]) -> MarkerRecording:
         rate=rate,
         start_time_ns=0,
         warnings=warnings,
-        info={"format": FORMAT, "rate_hz": rate, "first_frame": int(frames[0])},
+        info={"format": FORMAT, "rate_hz": rate, "first_frame": int(frames[0]),
+              "up_axis": "z", "up_axis_source": "convention (Vicon Nexus: z up)"},
     )

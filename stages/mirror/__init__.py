@@ -57,7 +57,8 @@ DEFAULTS: dict[str, Any] = {
     "hand_flip": "auto",
 }
 BODY_FRAMES = ("auto", "torso", "capture")
-#: the info key ingest sets when the hand pose is a marker-cluster fit (stages/ingest/_cluster.py)
+#: fallback for logs without ``info["hand_frame_flip"]`` (written before ingest set it): the key
+#: ingest sets when the hand pose is a marker-cluster fit (stages/ingest/_ingest.py)
 CLUSTER_FIT_KEY = "fit_residual_filtered_rms_mm"
 
 
@@ -119,8 +120,9 @@ def _resolve_hand_flip(hand_flip: str, demo: Demonstration) -> tuple[str, str]:
     given = demo.info.get("hand_frame_flip")
     if isinstance(given, str) and given in HAND_FLIPS:
         return given, f"{given} (from ingest's hand frame convention)"
-    if CLUSTER_FIT_KEY in demo.info:
-        return "z", "z (ingest's marker-cluster frame: z is the cross product of three markers)"
+    if CLUSTER_FIT_KEY in demo.info:  # an older log: a cluster fit without the key
+        return "z", ("z (a marker-cluster fit, from its residual key: z is the cross product of "
+                     "three markers)")
     return "conjugate", "conjugate (R' = M R M: a frame measured in the capture's axes)"
 
 

@@ -311,3 +311,50 @@ def test_tf_chain_composed(tmp_path):
         read_bag(path, body="base", frame="hand")
     with pytest.raises(InputError, match="tf frames"):
         read_bag(path, body="/tf", frame="world")
+
+
+def test_cli_frame_option_composes_the_tf_chain(tmp_path, capsys):
+    """``imitate ingest BAG --body hand --frame world``: the tf chain world -> base -> hand
+    composed (a ROS 1 bag written by rosbags); without --frame, the pose in the parent (base)."""
+    from pipeline.cli import main
+    from pipeline.log import LogReader
+
+    n = 30
+    t = T0_NS + np.arange(n) * DT_NS
+    base_p, base_q = np.array([1.0, -0.5, 0.2]), _rot_z(np.array([0.7]))[0]  # fixed
+    hand_p = np.column_stack([np.linspace(0, 0.3, n), np.zeros(n), np.full(n, 0.1)])
+    hand_q = _rot_z(np.linspace(0, 0.5, n))
+    TF = "tf2_msgs/msg/TFMessage"
+    bag = tmp_path / "tf.bag"
+    with Writer1(bag) as w:
+        c = w.add_connection("/tf", TF, typestore=TS1)
+        for k in range(n):
+            msg = TS1.types[TF](transforms=[
+                _transform(TS1, int(t[k]), "world", "base", base_p, base_q),
+                _transform(TS1, int(t[k]), "base", "hand", hand_p[k], hand_q[k]),
+            ])  # fmt: skip
+            w.write(c, int(t[k]), TS1.serialize_ros1(msg, TF))
+    R_base = Rotation.from_quat(base_q)
+    want_p = base_p + R_base.apply(hand_p)
+    want_q = (R_base * Rotation.from_quat(hand_q)).as_matrix()
+
+    def imitate(*args: str) -> tuple[int, str]:
+        with pytest.raises(SystemExit) as e:
+            main(["ingest", str(bag), "--body", "hand", "--trim", "0", "--lowpass", "0",
+                  "--segments", "none", *args])
+        return e.value.code, capsys.readouterr().err
+
+    for extra, P, Rm in ((["--frame", "world"], want_p, want_q),
+                         ([], hand_p, Rotation.from_quat(hand_q).as_matrix())):
+        out = tmp_path / f"out{len(extra)}.mcap"
+        code, err = imitate("-o", str(out), *extra)
+        assert code == 0, err
+        got = LogReader(out).poses("/demo/pose")
+        np.testing.assert_array_equal(got.t_ns, t)
+        np.testing.assert_allclose(got.position, P, atol=1e-9)
+        np.testing.assert_allclose(Rotation.from_quat(got.orientation).as_matrix(), Rm, atol=1e-9)
+    # an ancestor that is not above the body: exit 2, one line naming it, no output
+    out = tmp_path / "bad.mcap"
+    code, err = imitate("-o", str(out), "--frame", "hand2")
+    assert code == 2 and not out.exists()
+    assert "hand2" in err and err.count("\n") == 1, err

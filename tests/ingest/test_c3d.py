@@ -19,6 +19,7 @@ def test_points_units_and_gaps(c3d_path):
     r = read_c3d(c3d_path)
     assert len(r.markers) == 51 and len(r.t) == 580 and r.rate == 100.0
     assert r.units == "mm" and r.units_source == "header"
+    assert r.info["up_axis"] == "z" and r.info["up_axis_source"] == "POINT:Y_SCREEN +Z"
     assert "WRIST" in r.markers and "Daphnee:WRIST" not in r.markers
     raw = ezc3d.c3d(str(c3d_path))
     labels = raw["parameters"]["POINT"]["LABELS"]["value"]
@@ -42,3 +43,12 @@ def test_wrist_rises_about_078_m(c3d_path):
 def test_sniff(c3d_path):
     assert sniff_c3d(c3d_path.read_bytes()[:512])
     assert not sniff_c3d(b"Trajectories\n" + b"\0" * 600)
+
+
+def test_up_axis_from_y_screen():
+    from stages.ingest._c3d import screen_up
+
+    assert screen_up(["+Z"]) == ("z", "POINT:Y_SCREEN +Z")
+    assert screen_up(["-Y"])[0] == "-y"
+    assert screen_up([]) == ("z", "convention (z up: Vicon, Qualisys); no usable POINT:Y_SCREEN")
+    assert screen_up(["bogus"])[0] == "z"

@@ -40,6 +40,9 @@ def test_hand_trim_default_and_info(data_dir):
                 "fit_residual_rms_mm"):
         assert key in d.info
     json.dumps(d.info)  # provenance needs JSON
+    # facts for the mirror stage: Vicon's z up (by convention), the cluster frame's flip
+    assert d.info["up_axis"] == "z" and "convention" in d.info["up_axis_source"]
+    assert d.info["hand_frame_flip"] == "z"
     # torso and shoulder markers for mirror correction, plus the markers used
     for m in ("STRN", "RSHO1", "LSHO4", "RHAN1", "RFTP", "RTHUM"):
         assert m in d.markers

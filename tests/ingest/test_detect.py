@@ -62,9 +62,11 @@ def test_dispatch_to_mcap_reader(tmp_path):
         log.write_poses("/hand", t_ns, P, Q, "world")
     assert detect_format(p) == "mcap"
     r = read_recording(p, body="/hand")
-    assert isinstance(r, PoseRecording) and r.info["format"] in ("mcap", "bag")
+    assert isinstance(r, PoseRecording) and r.info["format"] == "mcap"
     d = ingest_file(p, body="/hand", trim_threshold=0, lowpass_hz=0, segments="none")
     np.testing.assert_allclose(d.position, P, atol=1e-12)
+    assert d.info["format"] == "mcap" and d.info["source_format"] == "mcap"
+    assert d.info["up_axis"] == "z"  # ROS REP 103
 
 
 @pytest.mark.skipif(importlib.util.find_spec("stages.ingest._bag") is None,

@@ -15,6 +15,7 @@ def test_vmci_header_time_and_frames(data_dir):
     path = data_dir / "vmci_pnp" / "subject1_run1.tsv"
     r = read_qualisys(path)
     assert r.rate == 60.0 and r.units == "mm"
+    assert r.info["up_axis"] == "z"  # QTM's convention
     assert len(r.markers) == 13 and "Hand top" in r.markers and "Box left" in r.markers
     # the file is an excerpt: frames 690..1427 of a 2734-frame capture
     assert r.frames[0] == 690 and r.frames[-1] == 1427 and len(r.t) == 738

@@ -50,6 +50,7 @@ def test_round_trip_from_c3d(c3d, tmp_path):
         np.testing.assert_array_equal(np.isnan(a), np.isnan(b))
         np.testing.assert_allclose(a[~np.isnan(a)], b[~np.isnan(b)], atol=5e-6)  # 5 decimals
     assert r.warnings == []
+    assert "up_axis" not in r.info  # TRC writers disagree (OpenSim y up, Vicon z up)
 
 
 def test_frame_count_disagreeing_with_data_warns(c3d, tmp_path):

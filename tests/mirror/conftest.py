@@ -107,7 +107,7 @@ def demo_from_markers(
     n = len(q)
     return Demonstration(
         t=np.arange(n) / RATE, position=fit.p, orientation=q, markers=dict(markers),
-        arm=arm, source=source, info={"fit_residual_filtered_rms_mm": 0.0},
+        arm=arm, source=source, info={"hand_frame_flip": "z"},  # as ingest says for a cluster
     )  # fmt: skip
 
 

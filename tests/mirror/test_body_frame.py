@@ -132,17 +132,22 @@ def test_coinciding_pair_is_ignored(synth) -> None:
     assert np.all(np.isfinite(out.position))
 
 
-def test_real_bvh_body_frame(data_dir) -> None:
-    """CMU BVH: y up from Hips -> Head, the body frame from LeftArm/RightArm and the hips."""
+@pytest.mark.parametrize("hand", ["RightHand", "LeftHand"])
+def test_real_bvh_body_frame(data_dir, hand: str) -> None:
+    """CMU BVH with ingest's automatic body markers: y up (ingest's info), the body frame from
+    LeftArm/RightArm and the hips (CMU's LeftShoulder and RightShoulder coincide), the arm from
+    the joint's name; a left hand is reflected onto the right arm (BVH frames: M R M)."""
     from stages.ingest import ingest_file
 
-    demo = ingest_file(
-        data_dir / "cmu_bvh" / "01_01.bvh", body="RightHand",
-        body_markers="Hips,Head,LeftArm,RightArm,LeftUpLeg,RightUpLeg",
-    )  # fmt: skip
+    demo = ingest_file(data_dir / "cmu_bvh" / "01_01.bvh", body=hand)
+    assert demo.arm == ("right" if hand == "RightHand" else "left")
+    assert demo.info["up_axis"] == "y" and demo.info["hand_frame_flip"] == "conjugate"
     out = mirror(demo)
     m = out.info["mirror"]
-    assert m["up"].startswith("y ") and out.frame_id == "body"
+    assert m["up"] == "y (from ingest)" and out.frame_id == "body" and out.arm == "right"
+    assert m["reflected"] == (hand == "LeftHand")
+    if m["reflected"]:
+        assert m["hand_flip"].startswith("conjugate (from ingest")
     assert m["body_frame"]["pairs"] == [["LeftArm", "RightArm"], ["LeftUpLeg", "RightUpLeg"]]
     # the head above the origin, the arms level on either side
     assert out.markers["Head"][:, 2].mean() > 0

@@ -81,6 +81,18 @@ def test_body_frame_result_does_not_depend_on_the_plane(synth, plane: str) -> No
     assert_same(mirror(left, plane=plane), mirror(left))
 
 
+def test_hand_flip_from_ingest_and_the_fallback_for_older_logs(synth) -> None:
+    """``info["hand_frame_flip"]`` (ingest's fact) decides; a log without it but with the
+    cluster-fit residual key (written before ingest set it) still gets z; neither: conjugate."""
+    left = _demo(synth, "left")
+    new = mirror(left)
+    assert new.info["mirror"]["hand_flip"].startswith("z (from ingest")
+    old = mirror(left.replace(info={"fit_residual_filtered_rms_mm": 0.1}))
+    assert old.info["mirror"]["hand_flip"].startswith("z (a marker-cluster fit")
+    assert_same(new, old)
+    assert mirror(left.replace(info={})).info["mirror"]["hand_flip"].startswith("conjugate")
+
+
 def test_wrong_hand_convention_is_visible(synth) -> None:
     """Cluster frames need the z flip: conjugation instead leaves a large orientation error."""
     right = _demo(synth, "right")
@@ -156,10 +168,11 @@ def test_through_files_with_marker_noise(tmp_path, seed: int) -> None:
         out[arm] = mirror(ingest_file(path, body="RHAN" if arm == "right" else "LHAN"))
     a, b = out["right"], out["left"]
     assert b.info["mirror"]["reflected"] and b.arm == "right" and b.frame_id == "body"
+    # the same motion under two noise draws is trimmed alike (ingest's sustained 3 % rule on a
+    # 6 Hz speed: the crossing moves by the speed noise / the slope of the bell, ~10 ms; 2 frames)
+    assert abs(a.t[0] - b.t[0]) <= 0.02 + 1e-9 and abs(a.t[-1] - b.t[-1]) <= 0.02 + 1e-9
     _, ia, ib = np.intersect1d(np.round(a.t, 6), np.round(b.t, 6), return_indices=True)
-    # compared where both were kept: ingest's speed-threshold trimming can end one of them early
-    # (the motion ends in a slow hold; for seed 2 the offsets differ by 0.7 s)
-    assert len(ia) >= 200
+    assert len(ia) >= min(a.n_samples, b.n_samples) - 2
     dp = np.linalg.norm(a.position[ia] - b.position[ib], axis=1)
     assert dp.mean() < 1e-3
     assert np.degrees(_angle(a.orientation[ia], b.orientation[ib]).mean()) < 1.5
