@@ -20,6 +20,7 @@ Wall-clock numbers (real-time factor) are only in the summary line, never in the
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 from typing import Any
 
@@ -29,6 +30,10 @@ from pipeline.log import LogReader, LogWriter
 from pipeline.messages import header, msgclass
 from pipeline.provenance import Provenance
 from stages.errors import InputError
+
+# dm_control picks its OpenGL backend when it is first imported: headless EGL unless the user
+# chose one (the runner's workers and notebooks reach the stage without the CLI's ensure_gl)
+os.environ.setdefault("MUJOCO_GL", "egl")
 
 STAGE = "simulate"
 DEFAULTS: dict[str, Any] = {
