@@ -21,6 +21,9 @@ from pipeline.steps import run_step
               metavar="object_start|object_end|hand_end|start[+...]",
               help="Task parameter of every demonstration; object_* need the demonstration "
               "logs (ingest/mirror output) among the inputs.")
+@click.option("--task-segment", default="", metavar="LABEL",
+              help="Take every segment's task parameter from this segment (e.g. the reach's "
+              "hand_end: where the cup was grasped); default: each segment its own.")
 @click.option("--segment", "segments", multiple=True, metavar="LABEL",
               help="Segment to generalize (repeatable); default: every label the fit logs share.")
 @click.option("--method", default="lwr", show_default=True,
@@ -31,8 +34,8 @@ from pipeline.steps import run_step
 @click.option("--loo/--no-loo", default=True, show_default=True,
               help="Leave-one-out errors of LWR and the baselines into the provenance.")
 def command(inputs: tuple[str, ...], output: str, queries: tuple[str, ...],
-            query_from: str | None, task: str, segments: tuple[str, ...], method: str,
-            dt: float, loo: bool) -> None:
+            query_from: str | None, task: str, task_segment: str, segments: tuple[str, ...],
+            method: str, dt: float, loo: bool) -> None:
     """Generalize the DMPs of FIT.mcap... (one per demonstration) to new task parameters.
 
     Locally weighted regression (Ude et al. 2010) from each demonstration's task parameter to
@@ -43,6 +46,7 @@ def command(inputs: tuple[str, ...], output: str, queries: tuple[str, ...],
         "queries": [parse_floats(q, what="--query") for q in queries],
         "query_from": query_from or "",
         "task": task,
+        "task_segment": task_segment,
         "segments": list(segments),
         "method": method,
         "dt": dt,

@@ -49,6 +49,7 @@ STAGE = "generalize"
 DEFAULTS: dict[str, Any] = {
     "segments": [],            # labels to generalize; empty: every label all fit logs share
     "task": "object_start",    # task parameter kinds joined by "+" (stages/generalize/_task.py)
+    "task_segment": "",        # label whose task parameter every segment uses ("": its own)
     "task_values": [],         # one list of numbers per fit log (config); replaces "task"
     "queries": [],             # task parameters of the queries, [[x, y, z], ...]
     "query_from": "",          # a demonstration log: task parameter + start pose per segment
@@ -220,11 +221,14 @@ def run(inputs: list[Path], output: Path, params: dict[str, Any], provenance: Pr
         spatial, X = [], []
         for i, (name, ps, prov) in enumerate(fits):
             prim = _primitive(ps, label)
-            if prim is None:
-                raise InputError(name, f"no pose primitive for segment {label!r}")
+            task_label = p["task_segment"] or label
+            task_prim = prim if task_label == label else _primitive(ps, task_label)
+            if prim is None or task_prim is None:
+                missing = label if prim is None else task_label
+                raise InputError(name, f"no pose primitive for segment {missing!r}")
             demo = demos.get(prov.inputs[0]["sha256"]) if prov and prov.inputs else None
             spatial.append(prim)
-            X.append(_task(p, prim, demo, name, i))
+            X.append(_task(p, task_prim, demo, name, i))
         X = np.array(X)
         for group in _groups(fits, label):
             prims = [_primitive(ps, label, (group,)) for _, ps, _ in fits]
@@ -298,16 +302,18 @@ def _queries(p: dict[str, Any], qdemo: Demonstration | None, labels: list[str],
         out.append(({lab: x for lab in labels}, {}, 0))
     if qdemo is not None:
         xs, start, t0 = {}, {}, int(qdemo.start_time_ns)
+        def part(lab: str) -> Demonstration:
+            if not qdemo.segments:
+                return qdemo
+            try:
+                return qdemo.segment(lab)
+            except KeyError:
+                raise InputError(p["query_from"], f"no segment {lab!r} (has "
+                                 f"{', '.join(s.label for s in qdemo.segments)})") from None
+
         for i, lab in enumerate(labels):
-            if qdemo.segments:
-                try:
-                    seg = qdemo.segment(lab)
-                except KeyError:
-                    raise InputError(p["query_from"], f"no segment {lab!r} (has "
-                                     f"{', '.join(s.label for s in qdemo.segments)})") from None
-            else:
-                seg = qdemo
-            xs[lab] = task_parameter(seg, p["task"])
+            seg = part(lab)
+            xs[lab] = task_parameter(part(p["task_segment"] or lab), p["task"])
             if i == 0:
                 start = _query_start(seg)
                 t0 = int(qdemo.start_time_ns) + round(float(seg.t[0]) * 1e9)

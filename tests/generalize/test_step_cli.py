@@ -141,3 +141,30 @@ def test_cli_and_errors(logs, tmp_path, capsys):
         code, io = imitate("generalize", *args, "-o", str(bad))
         assert code == 2 and msg in io.err, (args, io.err)
         assert len(io.err.strip().splitlines()) == 1 and not bad.exists()
+
+
+def test_task_segment_gives_every_segment_the_reach_task(tmp_path: Path) -> None:
+    """With task_segment, the lift is generalized from where the reach ended (one query for
+    both), not from its own end."""
+    from stages.synth import write_synthetic
+
+    files = write_synthetic(tmp_path / "s", seed=2, arms=("right",))
+    fits = []
+    for f in files[:4]:
+        ing, fit = tmp_path / f"i_{f.name}.mcap", tmp_path / f"f_{f.name}.mcap"
+        run_step("ingest", [tmp_path / "s" / f"{f.name}.csv"], ing, {"body": "RHAN"})
+        run_step("fit", [ing], fit, {"segments": ["reach", "lift"]})
+        fits.append(fit)
+    out = tmp_path / "g.mcap"
+    run_step("generalize", fits, out, {"task": "hand_end", "task_segment": "reach",
+                                        "segments": ["reach", "lift"], "loo": False,
+                                        "queries": [[0.2, 0.3, 0.0]]})
+    msgs = {m.msg.segment: m.msg for m in LogReader(out).messages("/lwr/model")
+            if m.msg.group == "pose"}
+    np.testing.assert_array_equal(msgs["lift"].task_parameters, msgs["reach"].task_parameters)
+    own = tmp_path / "own.mcap"
+    run_step("generalize", fits, own, {"task": "hand_end", "segments": ["reach", "lift"],
+                                        "loo": False, "queries": [[0.2, 0.3, 0.0]]})
+    mine = {m.msg.segment: m.msg for m in LogReader(own).messages("/lwr/model")
+            if m.msg.group == "pose"}
+    assert not np.allclose(mine["lift"].task_parameters, mine["reach"].task_parameters)
