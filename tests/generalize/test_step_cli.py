@@ -3,6 +3,8 @@ the query's start, determinism, errors."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
