@@ -71,3 +71,14 @@ def test_reduced_demo_runs_end_to_end_and_then_is_cached(tmp_path: Path) -> None
     assert (graph.out / "report" / "report.html").stat().st_size > 10_000
     again = run_graph(load_graph(cfg), jobs=1)
     assert {r.status for r in again} == {"cached"}
+
+
+def test_real_data_config_names_existing_recordings(data_dir: Path,
+                                                    monkeypatch) -> None:
+    monkeypatch.setenv("IMITATE_DATA_DIR", str(data_dir))
+    graph = load_graph(ROOT / "data" / "ue_adl.toml")
+    ingests = [n for n in graph.nodes.values() if n.stage == "ingest"]
+    assert len(ingests) == 20
+    assert all(n.files[0].is_file() for n in ingests)
+    assert {n.stage for n in graph.nodes.values()} == {
+        "ingest", "mirror", "fit", "generalize", "simulate", "evaluate"}
