@@ -8,6 +8,20 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from dmp._so3 import angle_between
+
+__all__ = [
+    "angle_between",
+    "compare_paths",
+    "log_dimensionless_jerk",
+    "normalized_time",
+    "path_length",
+    "position_rmse",
+    "resample",
+    "resample_quaternions",
+    "speed",
+]
+
 
 def normalized_time(t: np.ndarray) -> np.ndarray:
     """``(t - t0) / (t_end - t0)``: phase in [0, 1] (a single sample maps to 0)."""
@@ -30,16 +44,6 @@ def resample_quaternions(t: np.ndarray, Q: np.ndarray, t_new: np.ndarray) -> np.
 
     slerp = Slerp(np.asarray(t, dtype=float), Rotation.from_quat(Q))
     return slerp(np.clip(t_new, t[0], t[-1])).as_quat()
-
-
-def angle_between(Qa: np.ndarray, Qb: np.ndarray) -> np.ndarray:
-    """Rotation angle (rad) of ``Ra^T Rb`` per row; insensitive to quaternion sign.
-
-    Uses ``2 atan2(|v|, |w|)`` of the relative quaternion, accurate near 0 and pi (arccos of
-    the trace is not).
-    """
-    rel = (Rotation.from_quat(Qa).inv() * Rotation.from_quat(Qb)).as_quat()
-    return 2.0 * np.arctan2(np.linalg.norm(rel[:, :3], axis=1), np.abs(rel[:, 3]))
 
 
 def position_rmse(P_ref: np.ndarray, P: np.ndarray) -> float:

@@ -23,20 +23,8 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from dmp._so3 import so3_log
 from stages.simulate._scene import Scene
-
-
-def rotation_log(R: np.ndarray) -> np.ndarray:
-    """Rotation vector of a rotation matrix (so(3) log), robust near 0 and pi (via quaternion)."""
-    q = np.empty(4)
-    mujoco.mju_mat2Quat(q, np.ascontiguousarray(R, dtype=float).reshape(9))
-    w, v = q[0], q[1:]
-    if w < 0:
-        w, v = -w, -v
-    s = np.linalg.norm(v)
-    if s < 1e-12:
-        return 2.0 * v
-    return 2.0 * np.arctan2(s, w) * v / s
 
 
 @dataclass
@@ -100,7 +88,7 @@ class ArmKinematics:
             Pose error ``[dp, drot]`` *before* the step.
         """
         p, R = self.forward(q)
-        e = np.concatenate([p_target - p, rotation_log(R_target @ R.T)])
+        e = np.concatenate([p_target - p, so3_log(R_target @ R.T)])
         J = self.jacobian()
         free = np.ones(6, dtype=bool)
         dq = np.zeros(6)
@@ -149,7 +137,7 @@ def solve(kin: ArmKinematics, p_target: np.ndarray, R_target: np.ndarray, q0: np
         q = q_next
     p, R = kin.forward(q)
     pe = float(np.linalg.norm(p_target - p))
-    re = float(np.linalg.norm(rotation_log(R_target @ R.T)))
+    re = float(np.linalg.norm(so3_log(R_target @ R.T)))
     return IKResult(q, pe, re, pe <= tol_position and re <= tol_rotation, max_iterations)
 
 
@@ -176,5 +164,5 @@ def track(kin: ArmKinematics, P: np.ndarray, R: np.ndarray, q0: np.ndarray,
             q, _e = kin.step(q, P[i], R[i])
         p, Rq = kin.forward(q)
         Qj[i] = q
-        err[i] = np.linalg.norm(P[i] - p), np.linalg.norm(rotation_log(R[i] @ Rq.T))
+        err[i] = np.linalg.norm(P[i] - p), np.linalg.norm(so3_log(R[i] @ Rq.T))
     return Qj, err

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from dmp._so3 import so3_log as rotation_log
 from stages.errors import InputError
 from stages.simulate import (
     ArmKinematics,
@@ -15,7 +16,6 @@ from stages.simulate import (
     track,
 )
 from stages.simulate._feasibility import check
-from stages.simulate._ik import rotation_log
 from stages.simulate._mapping import grasp_pose
 
 
