@@ -11,8 +11,16 @@ motion since onset. For context it also prints the cross difference without refl
 the wrong hand-frame convention (conjugate instead of the z flip of ingest's cluster frames), and
 where the sternum lands in the body frame.
 
+The second table is the comparison the goal is judged by,
+:func:`stages.mirror._symmetry.deviation_check` (each trial's per-sample distance to the
+leave-one-out mean trajectory; see that module's docstring): absolute, absolute with the constant
+rotation between the two hand clusters fitted out, and the motion since onset; beside each
+subject's observed ratio, the 95th percentile of the same ratio when the subject's ten trials are
+split into two groups of five at random (60 seeded splits): what chance alone gives with five
+trials an arm.
+
 Run: ``.venv/bin/python benchmarks/bench_mirror.py`` (data: ``$IMITATE_DATA_DIR`` or
-``../shared/data``). Prints a table; the goal is ratio <= 1.
+``../shared/data``). Prints two tables; the goal is ratio <= 1.
 """
 
 from __future__ import annotations
@@ -24,7 +32,7 @@ import numpy as np
 from pipeline.datadir import data_dir
 from stages.ingest import ingest_file
 from stages.mirror import mirror
-from stages.mirror._symmetry import symmetry_check
+from stages.mirror._symmetry import deviation_check, symmetry_check
 
 SUBJECTS = ("ADL001", "ADL002")
 
@@ -72,7 +80,40 @@ def main() -> int:
         half = [d.markers["LSHO1"][:, 1].mean() * 1e3 for d in rights + lefts]
         print(f"  body frame: STRN y {min(strn):+.1f} .. {max(strn):+.1f} mm over 10 trials; "
               f"LSHO1 y {min(half):.1f} .. {max(half):.1f} mm")  # fmt: skip
+    deviation_table()
     return 0
+
+
+def deviation_table(splits: int = 60) -> None:
+    """The goal's comparison (deviation_check) and its chance level under random splits."""
+    print("\nper-sample distance to the leave-one-out mean trajectory (deviation_check): "
+          "cross / repetition; p95 = 95th percentile under random 5/5 splits of the 10 trials")
+    print(f"  {'':<28} {'position (mm)':^26}   {'orientation (deg)':^26}")
+    print(f"  {'variant':<28} {'cross':>6} {'rep':>6} {'ratio':>6} {'p95':>5}"
+          f"   {'cross':>6} {'rep':>6} {'ratio':>6} {'p95':>5}")  # fmt: skip
+    rng = np.random.default_rng(0)
+    for subject in SUBJECTS:
+        rights = [mirror(d) for d in ingested(subject, "R")]
+        raw_l = ingested(subject, "L")
+        lefts = [mirror(d) for d in raw_l]
+        unreflected = [mirror(d, reflect="never") for d in raw_l]
+        print(subject)
+        every = rights + lefts
+        picks = [rng.permutation(10) for _ in range(splits)]
+        for label, kw, ls in (("absolute", {}, lefts),
+                              ("absolute, hand rotation fit", {"offset": True}, lefts),
+                              ("since onset (the goal)", {"relative": True}, lefts),
+                              ("(since onset, no reflection)", {"relative": True}, unreflected)):
+            r = deviation_check(rights, ls, **kw)
+            null = np.array([deviation_check([every[i] for i in k[:5]],
+                                             [every[i] for i in k[5:]], **kw)["ratio"]
+                             for k in picks]) if ls is lefts else None  # fmt: skip
+            p95 = np.percentile(null, 95, axis=0) if null is not None else [np.nan, np.nan]
+            c, rep, q = r["cross"], r["repetition"], r["ratio"]
+            fit = r.get("offset_deg")
+            extra = f"  (fitted hand rotation {fit:.1f} deg)" if fit is not None else ""
+            print(f"  {label:<28} {c[0] * 1e3:6.1f} {rep[0] * 1e3:6.1f} {q[0]:6.2f} {p95[0]:5.2f}"
+                  f"   {c[1]:6.1f} {rep[1]:6.1f} {q[1]:6.2f} {p95[1]:5.2f}{extra}")  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -14,6 +14,31 @@ and, with ``relative=True``, of the motion since onset instead: p(t) - p(0) and 
 variability (every pair of right trials and every pair of left trials): ratio = cross / repetition.
 A reflection is an isometry and the hand-frame flip a conjugation, so left-vs-left differences are
 the same before and after mirroring.
+
+:func:`deviation_check` is the comparison the goal ("mirroring adds no difference beyond the
+person's own repetition variability") is judged by. Per time-normalized sample it measures each
+trial's distance to the *mean* trajectory of a set of trials (leave-one-out: a trial is never
+compared with a mean that contains it, and a mirrored-left trial is compared with means of as many
+right trials as a right trial is), so that under "the mirrored left trials are drawn from the
+right arm's distribution" the expected ratio is exactly 1 -- the pairwise :func:`symmetry_check`
+has that property too, but is noisier and dilutes a systematic offset under the pairs' own
+spread. Which quantities are compared:
+
+- the motion since onset, ``p(t) - p(0)`` and ``R(t) R(0)^-1`` (``relative=True``). Where the
+  hand starts is the task's set-up (ue_adl: the cup is placed in front of the hand that drinks),
+  not something mirroring does -- and a DMP is rolled out from the query's own start. The left
+  and right hand clusters are different rigid marker sets, so each cluster frame is the
+  anatomical hand frame times an unknown constant rotation C (``R = A C``); ``R(t) R(0)^-1 =
+  A(t) A(0)^-1`` cancels it exactly, with no calibration. What mirroring could get wrong still
+  shows: without the reflection the ratio is 3-11 on ue_adl;
+- absolute poses with C removed by a least-squares fit (``offset=True``, :func:`hand_offset`):
+  the orientation counterpart that keeps the start orientation. (ue_adl's only static trial,
+  ADL001_static, would calibrate C only if the two hands were held mirror-symmetrically in it;
+  its C differs from the trials' fit by ~17 degrees, so it is not used.)
+
+The hand-frame flip convention is invisible in both (``M R F F R0^T M = M R R0^T M``, and the
+conjugate convention differs from the z flip by a constant rotation ``F M``); it is checked on the
+absolute orientation (162 degrees wrong vs 28 right on ue_adl).
 """
 
 from __future__ import annotations
@@ -127,3 +152,89 @@ def symmetry_check(
         "ratio": (c / rep).tolist(),
         "pairs": {"cross": len(cross), "right_right": len(rr), "left_left": len(ll)},
     }
+
+
+def mean_rotations(rotations: Sequence[Rotation]) -> Rotation:
+    """Per-sample chordal L2 mean (``Rotation.mean``) of k rotation sequences of n samples."""
+    q = np.stack([r.as_quat() for r in rotations])  # (k, n, 4)
+    return Rotation.concatenate([Rotation.from_quat(q[:, u]).mean() for u in range(q.shape[1])])
+
+
+def hand_offset(rights: Sequence[Rotation], lefts: Sequence[Rotation]) -> Rotation:
+    """Constant hand-frame rotation C with ``R_right(t) ~ R_left(t) C`` (least squares).
+
+    The chordal mean of ``R_left(t)^-1 Rbar_right(t)`` over every sample of every left trial
+    (Rbar: the per-sample mean of the right trials) -- the orthogonal Procrustes solution for a
+    rotation acting in hand coordinates (Hartley et al. 2013, "Rotation averaging", IJCV 103).
+    """
+    mean_r = mean_rotations(rights)
+    return Rotation.concatenate([r.inv() * mean_r for r in lefts]).mean()
+
+
+def deviation_check(
+    rights: Sequence[Demonstration],
+    mirrored_lefts: Sequence[Demonstration],
+    n: int = 101,
+    relative: bool = False,
+    offset: bool = False,
+) -> dict[str, Any]:
+    """Distance to the right arm's mean trajectory: mirrored-left trials beside right trials.
+
+    Every trial is time-normalized (:func:`time_normalized`). Its deviation from a set of trials
+    is ``mean_t || p(t) - pbar(t) ||`` and ``mean_t angle(R(t) Rbar(t)^-1)``, pbar and Rbar the
+    per-sample (chordal) means of the set. The *repetition* spread is each trial's deviation from
+    the mean of the *other* trials of its own arm (leave one out: a trial is not compared with a
+    mean that contains it), over both arms; the *cross* deviation is each mirrored-left trial's
+    deviation from the mean of four of the five right trials, averaged over the five choices, so
+    both use means of the same number of trials and, if the mirrored left trials were drawn
+    from the right arm's distribution, ``E[cross] = E[repetition]`` (ratio 1).
+
+    Parameters
+    ----------
+    rights, mirrored_lefts : sequences of Demonstration
+        One subject's trials (at least 2 rights), in one frame (``body``).
+    relative : bool
+        The motion since onset, ``p(t) - p(0)`` and ``R(t) R(0)^-1`` (world-side, so a constant
+        hand-frame rotation C, ``R C``, cancels exactly).
+    offset : bool
+        Remove a constant hand-frame rotation from the mirrored left trials first
+        (:func:`hand_offset`): the left and right hand clusters are different rigid marker sets,
+        so their frames differ from the anatomical hands' by unknown constant rotations.
+
+    Returns
+    -------
+    dict
+        ``cross``, ``repetition`` (``[position_m, orientation_deg]``), ``ratio`` and, with
+        ``offset``, ``offset_deg`` (the angle of C).
+    """
+    r = [time_normalized(d, n) for d in rights]
+    left = [time_normalized(d, n) for d in mirrored_lefts]
+    if len(r) < 2:
+        raise ValueError("deviation_check needs at least two right trials")
+
+    def rel(x: tuple[np.ndarray, Rotation]) -> tuple[np.ndarray, Rotation]:
+        return (x[0] - x[0][0], x[1] * x[1][0].inv()) if relative else x
+
+    r, left = [rel(x) for x in r], [rel(x) for x in left]
+    out: dict[str, Any] = {}
+    if offset:
+        c = hand_offset([x[1] for x in r], [x[1] for x in left])
+        left = [(p, q * c) for p, q in left]
+        out["offset_deg"] = float(np.degrees(c.magnitude()))
+
+    def dev(x: tuple[np.ndarray, Rotation], pool: list) -> np.ndarray:
+        pm = np.mean([p for p, _ in pool], axis=0)
+        qm = mean_rotations([q for _, q in pool])
+        return np.array([np.linalg.norm(x[0] - pm, axis=1).mean(),
+                         np.degrees((x[1] * qm.inv()).magnitude()).mean()])  # fmt: skip
+
+    def loo(k: int, pool: list) -> list:
+        return [y for j, y in enumerate(pool) if j != k]
+
+    sets = [(r, k) for k in range(len(r))] + ([(left, k) for k in range(len(left))]
+                                              if len(left) > 1 else [])  # fmt: skip
+    rep = np.mean([dev(pool[k], loo(k, pool)) for pool, k in sets], axis=0)
+    cross = np.mean([np.mean([dev(x, loo(k, r)) for k in range(len(r))], axis=0)
+                     for x in left], axis=0)  # fmt: skip
+    out.update(cross=cross.tolist(), repetition=rep.tolist(), ratio=(cross / rep).tolist())
+    return out

@@ -2,8 +2,9 @@
 
 Every trial goes through ``stages.ingest.ingest_file`` and ``stages.mirror.mirror``, the code
 users run. ``benchmarks/bench_mirror.py`` prints the numbers; this file asserts what the data
-must show if mirroring is right, and the issue's goal (ratio <= 1), which these two subjects do
-not meet (see the xfail's reason).
+must show if mirroring is right, and the issue's goal (ratio <= 1, judged by
+:func:`stages.mirror._symmetry.deviation_check` on the motion since onset; see its module
+docstring for why), which these two subjects do not meet (see the xfail's reason).
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ import pytest
 
 from stages.ingest import ingest_file
 from stages.mirror import mirror
-from stages.mirror._symmetry import symmetry_check
+from stages.mirror._symmetry import deviation_check, symmetry_check
 
 SUBJECTS = ("ADL001", "ADL002")
 
@@ -67,16 +68,34 @@ def test_reflection_and_hand_convention_matter(drinking, subject: str) -> None:
     assert good["left_left"] == pytest.approx(none["left_left"], rel=1e-9)
 
 
+@pytest.mark.parametrize("subject", SUBJECTS)
+def test_goal_comparison_still_sees_mirroring_errors(drinking, subject: str) -> None:
+    """The comparison the goal is judged by (motion since onset; absolute with the constant
+    hand-cluster rotation fitted out) is not blind: without the reflection it is >= 3x the
+    repetition spread (a factor 2 leaves a wide margin); the fitted constant rotation between
+    the two hand clusters is a few tens of degrees (not the 180 of a wrong convention)."""
+    rights = [mirror(d) for d in drinking[subject]["R"]]
+    lefts = [mirror(d) for d in drinking[subject]["L"]]
+    unreflected = [mirror(d, reflect="never") for d in drinking[subject]["L"]]
+    for kw in ({"relative": True}, {"offset": True}):
+        bad = deviation_check(rights, unreflected, **kw)["ratio"]
+        good = deviation_check(rights, lefts, **kw)["ratio"]
+        assert min(bad) > 2.0 and max(good) < min(bad) / 1.5, (kw, good, bad)
+    assert 10.0 < deviation_check(rights, lefts, offset=True)["offset_deg"] < 40.0
+
+
 @pytest.mark.xfail(
     strict=True,
-    reason="ADL001 and ADL002 use their left arm differently from their right (at onset the "
-    "mirrored left hand is 4.5 cm less far forward and 4 cm further out for ADL001, 10 cm nearer "
-    "the midline for ADL002): mirrored-left vs right is 1.6-2.1x the repetition variability in "
-    "position and orientation (benchmarks/bench_mirror.py)",
+    reason="the mirrored left arm's motion since onset differs from the right's by more than "
+    "the subjects' repetition spread: ratio (position, orientation) 1.11, 1.10 for ADL001 (within "
+    "chance: 95th percentile of random 5/5 splits 1.42, 1.17) and 1.88, 1.42 for ADL002 (above "
+    "chance: 1.38, 1.23) (deviation_check, relative; absolute with the hand-cluster rotation "
+    "fitted out: orientation 1.00 and 1.22, position 2.1 and 2.4 from the start placement; the "
+    "pairwise absolute comparison: 1.8-2.2; benchmarks/bench_mirror.py)",
 )
 @pytest.mark.parametrize("subject", SUBJECTS)
 def test_goal_mirroring_adds_no_difference(drinking, subject: str) -> None:
     rights = [mirror(d) for d in drinking[subject]["R"]]
     lefts = [mirror(d) for d in drinking[subject]["L"]]
-    r = symmetry_check(rights, lefts)
+    r = deviation_check(rights, lefts, relative=True)
     assert r["ratio"][0] <= 1.0 and r["ratio"][1] <= 1.0
