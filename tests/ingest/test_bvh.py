@@ -223,3 +223,22 @@ def test_unit_inference_for_a_centimetre_file(data_dir, tmp_path):
     assert rec.info["unit"] == "cm" and rec.units_source == "inferred"
     ref = read_bvh(data_dir / "cmu_bvh" / "01_01.bvh")
     np.testing.assert_allclose(rec.position, ref.position[:10], atol=1e-12)
+
+
+@pytest.mark.parametrize("hand", ["RightHand", "LeftFingerBase"])
+def test_ingest_facts_for_mirror(data_dir, hand):
+    """The arm from the joint's name; y up and the BVH hand-frame convention in the info; the
+    shoulder and hip joint centres among the body markers (CMU's LeftShoulder/RightShoulder
+    coincide, so alone they give no left/right direction)."""
+    from stages.ingest import ingest_file
+
+    d = ingest_file(data_dir / "cmu_bvh" / "01_01.bvh", body=hand)
+    assert d.arm == ("right" if hand.startswith("Right") else "left")
+    assert d.info["up_axis"] == "y" and d.info["hand_frame_flip"] == "conjugate"
+    for m in ("LeftArm", "RightArm", "LeftUpLeg", "RightUpLeg", "Hips", "Head"):
+        assert m in d.markers
+    assert "LeftForeArm" not in d.markers and "RightUpLegRoll" not in d.markers
+    gap = np.linalg.norm(d.markers["LeftShoulder"] - d.markers["RightShoulder"], axis=1)
+    assert gap.max() < 1e-9  # the degenerate pair the mirror stage must not rely on
+    width = np.linalg.norm(d.markers["LeftArm"] - d.markers["RightArm"], axis=1)
+    assert 0.2 < width.mean() < 0.5  # shoulder joint centres of an adult, m
