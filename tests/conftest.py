@@ -6,9 +6,10 @@ import os
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-import pytest  # noqa: E402
+import pytest
 
-from pipeline.datadir import DATA_ENV, data_dir as _data_dir  # noqa: E402
+from pipeline.datadir import DATA_ENV
+from pipeline.datadir import data_dir as _data_dir
 
 
 @pytest.fixture(scope="session")

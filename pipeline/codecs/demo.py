@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from pipeline.codecs.markers import marker, marker_array
 from pipeline.log import LogReader, LogWriter, seconds_to_ns
 from pipeline.log._cdr import FixedLayout
 from pipeline.messages import header, msgclass, time_msg, time_ns
@@ -30,31 +31,8 @@ MARKER_SCALE = 0.014  # m, sphere diameter shown in Foxglove
 
 @lru_cache(maxsize=16)
 def _marker_layout(frame_id: str, names: tuple[str, ...]) -> FixedLayout:
-    M = msgclass("visualization_msgs/msg/Marker")
-    Pose = msgclass("geometry_msgs/msg/Pose")
-    Point = msgclass("geometry_msgs/msg/Point")
-    Quat = msgclass("geometry_msgs/msg/Quaternion")
-    V3 = msgclass("geometry_msgs/msg/Vector3")
-    Color = msgclass("std_msgs/msg/ColorRGBA")
-    Dur = msgclass("builtin_interfaces/msg/Duration")
-    Img = msgclass("sensor_msgs/msg/CompressedImage")
-    Mesh = msgclass("visualization_msgs/msg/MeshFile")
-    markers = [
-        M(
-            header=header(0, frame_id), ns=name, id=i, type=M.SPHERE, action=M.ADD,
-            pose=Pose(position=Point(x=0.0, y=0.0, z=0.0),
-                      orientation=Quat(x=0.0, y=0.0, z=0.0, w=1.0)),
-            scale=V3(x=MARKER_SCALE, y=MARKER_SCALE, z=MARKER_SCALE),
-            color=Color(r=0.2, g=0.6, b=1.0, a=1.0), lifetime=Dur(sec=0, nanosec=0),
-            frame_locked=False, points=[], colors=[], texture_resource="",
-            texture=Img(header=header(0, ""), format="", data=np.zeros(0, dtype=np.uint8)),
-            uv_coordinates=[], text="", mesh_resource="",
-            mesh_file=Mesh(filename="", data=np.zeros(0, dtype=np.uint8)),
-            mesh_use_embedded_materials=False,
-        )
-        for i, name in enumerate(names)
-    ]
-    msg = msgclass("visualization_msgs/msg/MarkerArray")(markers=markers)
+    msg = marker_array([marker(name, i, "SPHERE", frame_id, (MARKER_SCALE,) * 3,
+                               (0.2, 0.6, 1.0, 1.0)) for i, name in enumerate(names)])
     return FixedLayout("visualization_msgs/msg/MarkerArray", msg)
 
 

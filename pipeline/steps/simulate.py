@@ -10,7 +10,10 @@ Reads the primitives (``/dmp/model``) with :mod:`pipeline.codecs.dmp`, calls
 - ``/sim/gripper`` (imitate_msgs/msg/ScalarStamped: mean finger closure, 0 open .. 1 closed),
 - ``/sim/joint_trajectory`` (trajectory_msgs/msg/JointTrajectory: the executed arm reference,
   one message at t = 0, what a Jaco's ROS 2 joint-trajectory controller would take),
-- ``/tf`` (robot_base -> grip_site, robot_base -> bottle),
+- ``/tf`` (robot_base -> grip_site, bottle and every arm and hand body: b_base .. b_6, hand,
+  the finger links),
+- ``/sim/robot/markers`` (visualization_msgs/msg/MarkerArray: the arm as a line strip through
+  its links and the bottle as a cylinder, so Foxglove draws the robot without a URDF),
 - ``/sim/metrics`` (diagnostic_msgs/msg/DiagnosticArray: one status, the metrics as KeyValue),
 - ``/sim/camera/image`` (sensor_msgs/msg/CompressedImage, JPEG) when ``render`` is set.
 
@@ -134,8 +137,12 @@ def write_log(log: LogWriter, r: Any) -> None:
     log.write_poses("/sim/ee_target", t, r.target_position, r.target_orientation, FRAME)
     log.write_poses("/sim/object/pose", t, r.bottle_position, r.bottle_orientation, FRAME)
     log.write_scalars("/sim/gripper", t, r.gripper, FRAME)
+    links = [(FRAME, name.split("/")[-1], r.link_position[:, i], r.link_orientation[:, i])
+             for i, name in enumerate(r.link_names)] if r.link_position is not None else []
     log.write_tf(t, [(FRAME, "grip_site", r.ee_position, r.ee_orientation),
-                     (FRAME, "bottle", r.bottle_position, r.bottle_orientation)])
+                     (FRAME, "bottle", r.bottle_position, r.bottle_orientation), *links])
+    if r.link_position is not None:
+        _write_robot_markers(log, t, r)
     log.write("/sim/joint_trajectory", "trajectory_msgs/msg/JointTrajectory",
               _trajectory(r), 0)
     log.write("/sim/metrics", "diagnostic_msgs/msg/DiagnosticArray", _diagnostics(r),
@@ -178,6 +185,42 @@ def _diagnostics(r: Any) -> Any:
     status = Status(level=0 if ok else 1, name="simulate/grasp_and_lift", message=msg,
                     hardware_id="jaco", values=values)
     return Arr(header=header(_ns(r.t)[-1], FRAME), status=[status])
+
+
+def _robot_layout(n_chain: int, radius: float, height: float) -> Any:
+    from pipeline.codecs.markers import marker, marker_array
+    from pipeline.log._cdr import FixedLayout
+
+    msg = marker_array([
+        marker("arm", 0, "LINE_STRIP", FRAME, (0.05, 0.0, 0.0), (0.15, 0.15, 0.15, 1.0),
+               n_points=n_chain),
+        marker("bottle", 1, "CYLINDER", FRAME, (2 * radius, 2 * radius, height),
+               (0.1, 0.35, 0.8, 1.0)),
+    ])
+    return FixedLayout("visualization_msgs/msg/MarkerArray", msg)
+
+
+def _write_robot_markers(log: LogWriter, t: np.ndarray, r: Any) -> None:
+    """``/sim/robot/markers``: the arm as a line strip through its links (base to hand) and the
+    bottle as a cylinder, for Foxglove's 3D panel (no robot description file needed)."""
+    chain = [i for i, n in enumerate(r.link_names) if "finger" not in n]
+    radius = float(r.info.get("bottle_radius", 0.0325))
+    height = float(r.info.get("bottle_height", 0.2))
+    layout = _robot_layout(len(chain), radius, height)
+    sec, nsec = np.divmod(t, 1_000_000_000)
+    cols: dict[str, Any] = {}
+    for m in (0, 1):
+        cols[f"markers.{m}.header.stamp.sec"] = sec
+        cols[f"markers.{m}.header.stamp.nanosec"] = nsec
+    for j, i in enumerate(chain):
+        for k, axis in enumerate("xyz"):
+            cols[f"markers.0.points.{j}.{axis}"] = r.link_position[:, i, k]
+    for k, axis in enumerate("xyz"):
+        cols[f"markers.1.pose.position.{axis}"] = r.bottle_position[:, k]
+    for k, axis in enumerate("xyzw"):
+        cols[f"markers.1.pose.orientation.{axis}"] = r.bottle_orientation[:, k]
+    log.write_raw("/sim/robot/markers", "visualization_msgs/msg/MarkerArray",
+                  layout.encode(t.size, cols), t)
 
 
 def run(inputs: list[Path], output: Path, params: dict[str, Any], provenance: Provenance) -> str:

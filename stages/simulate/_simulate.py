@@ -100,6 +100,8 @@ class SimResult:
     timing : wall-clock numbers (real-time factor); never logged.
     info : taus, speed ratios, grasp pose, durations.
     frames : list of (H, W, 3) uint8 images when rendering.
+    link_names, link_position, link_orientation : the arm's and hand's bodies
+        (:data:`LINK_BODIES`) and their poses, (M, L, 3) and (M, L, 4 xyzw), for drawing.
     """
 
     t: np.ndarray
@@ -124,7 +126,15 @@ class SimResult:
     phases: tuple[str, ...] = PHASES
     frames: list[np.ndarray] = field(default_factory=list)
     frame_times: list[float] = field(default_factory=list)
+    link_names: tuple[str, ...] = ()
+    link_position: np.ndarray | None = None
+    link_orientation: np.ndarray | None = None
 
+
+#: bodies whose poses are logged for drawing the robot (base to hand, then the fingers)
+LINK_BODIES = ("b_base", "b_1", "b_2", "b_3", "b_4", "b_5", "b_6", "jaco_hand/hand",
+               "jaco_hand/b_finger_1", "jaco_hand/b_finger_tip_1", "jaco_hand/b_finger_2",
+               "jaco_hand/b_finger_tip_2", "jaco_hand/b_finger_3", "jaco_hand/b_finger_tip_3")
 
 #: labels that name the transport primitive by default, in order of preference
 TRANSPORT_LABELS = ("transport", "lift")
@@ -241,6 +251,9 @@ def simulate(primitives: Mapping[str, Primitive] | Sequence[Primitive],
     jv = np.concatenate([scene.arm_dof, scene.finger_dof])
     acts = np.concatenate([scene.arm_act, scene.finger_act])
     target_q = Rotation.from_matrix(sched.R).as_quat()
+    links = np.array([mujoco.mj_name2id(scene.model, mujoco.mjtObj.mjOBJ_BODY, f"jaco_arm/{b}")
+                      for b in LINK_BODIES])
+    rec["links_p"], rec["links_q"] = [], []
 
     def record(k: int) -> None:
         p, R = tcp_pose(scene)
@@ -261,6 +274,8 @@ def simulate(primitives: Mapping[str, Primitive] | Sequence[Primitive],
         rec["phase"].append(int(sched.phase[i]))
         rec["q_ref"].append(sched.q[i])
         rec["qd_ref"].append(sched.qd[i])
+        rec["links_p"].append(d.xpos[links].copy())
+        rec["links_q"].append(d.xquat[links].copy())  # w, x, y, z
 
     t_sim0 = time.perf_counter()
     t_render = 0.0
@@ -296,6 +311,7 @@ def simulate(primitives: Mapping[str, Primitive] | Sequence[Primitive],
         "grasp_position": pg.tolist(), "lift_position": pl.tolist(),
         "grasp_quaternion": Rotation.from_matrix(Rg).as_quat().tolist(),
         "sim_time_s": sim_time, "timestep_s": dt,
+        "bottle_radius": sp.bottle_radius, "bottle_height": sp.bottle_height,
         "ik_residual_max_mm": float(max(reach.ik_error[:, 0].max(),
                                         transport.ik_error[:, 0].max()) * 1e3),
     }
@@ -308,4 +324,5 @@ def simulate(primitives: Mapping[str, Primitive] | Sequence[Primitive],
         bottle_position=arr["bottle_p"], bottle_orientation=arr["bottle_q"],
         gripper=arr["gripper"], contacts=arr["contacts"], phase=arr["phase"],
         q_ref=arr["q_ref"], qd_ref=arr["qd_ref"], metrics=metrics, timing=timing, info=info,
-        frames=frames, frame_times=frame_times)
+        frames=frames, frame_times=frame_times, link_names=LINK_BODIES,
+        link_position=arr["links_p"], link_orientation=arr["links_q"][..., [1, 2, 3, 0]])

@@ -46,6 +46,7 @@ def test_topics_and_types(runs):
         "/sim/gripper": "imitate_msgs/msg/ScalarStamped",
         "/sim/joint_trajectory": "trajectory_msgs/msg/JointTrajectory",
         "/sim/metrics": "diagnostic_msgs/msg/DiagnosticArray",
+        "/sim/robot/markers": "visualization_msgs/msg/MarkerArray",
         "/tf": "tf2_msgs/msg/TFMessage",
     }
     assert {t: i.msgtype for t, i in r.topics.items()} == expected
@@ -59,6 +60,16 @@ def test_topics_and_types(runs):
     assert obj.position[-1, 2] - obj.position[0, 2] >= 0.15
     (traj,) = [m.msg for m in r.messages("/sim/joint_trajectory")]
     assert len(traj.points) == len(js.t_ns) and list(traj.joint_names) == js.names[:6]
+    # the robot drawn for Foxglove: the arm's line strip starts at the base and ends at the
+    # hand, whose /tf frame is where the strip ends; the bottle cylinder sits on the bottle pose
+    marks = [m.msg for m in r.messages("/sim/robot/markers")]
+    tfs = [m.msg for m in r.messages("/tf")]
+    assert len(marks) == len(js.t_ns) == len(tfs)
+    last, tf = marks[-1], {x.child_frame_id: x.transform.translation for x in tfs[-1].transforms}
+    end = last.markers[0].points[-1]
+    assert (end.x, end.y, end.z) == (tf["hand"].x, tf["hand"].y, tf["hand"].z)
+    assert last.markers[0].points[0].z == 0.0  # the base stands on the robot_base origin
+    assert last.markers[1].pose.position.z == obj.position[-1, 2]
     (diag,) = [m.msg for m in r.messages("/sim/metrics")]
     values = {kv.key: kv.value for kv in diag.status[0].values}
     assert float(values["success"]) == 1.0 and diag.status[0].level == 0
