@@ -62,8 +62,16 @@ def _plain(value: Any) -> Any:
 
 
 def sha256_file(path: str | os.PathLike[str]) -> str:
-    """Hex sha256 of a file's bytes."""
-    with open(path, "rb") as f:
+    """Hex sha256 of a file's bytes; of a folder (a ROS 2 bag), of its files' relative names
+    and bytes in sorted order."""
+    p = Path(path)
+    if p.is_dir():
+        h = hashlib.sha256()
+        for f in sorted(q for q in p.rglob("*") if q.is_file()):
+            h.update(f.relative_to(p).as_posix().encode("utf-8") + b"\0")
+            h.update(bytes.fromhex(sha256_file(f)))
+        return h.hexdigest()
+    with open(p, "rb") as f:
         return hashlib.file_digest(f, "sha256").hexdigest()
 
 

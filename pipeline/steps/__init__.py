@@ -72,7 +72,7 @@ def provenance_for(
     if extra is not None:
         files += [p for p in extra([Path(i) for i in inputs], full) if p not in files]
     for f in files:
-        if not Path(f).is_file():
+        if not Path(f).exists():  # a file, or a folder such as a ROS 2 bag
             raise InputError(os.fspath(f), "no such file")
     return Provenance.for_files(stage, recorded, files), full
 

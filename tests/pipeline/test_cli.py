@@ -126,3 +126,29 @@ def test_export_pose_matrices(log: Path, tmp_path: Path) -> None:
     bad = imitate("export", str(log), "--topic", "/nope", "-o", str(tmp_path / "x.csv"))
     assert bad.returncode == 2 and "/demo/pose" in bad.stderr
     assert not (tmp_path / "x.csv").exists()
+
+
+def test_ingest_a_ros2_bag_folder(tmp_path: Path) -> None:
+    """A ROS 2 bag is a folder: the CLI takes it as the input and hashes its files."""
+    store = get_typestore(Stores.ROS2_HUMBLE)
+    T = store.types
+    bag = tmp_path / "bag"
+    with Writer(bag, version=8) as w:
+        conn = w.add_connection("/hand", "geometry_msgs/msg/PoseStamped", typestore=store)
+        for i in range(40):
+            msg = T["geometry_msgs/msg/PoseStamped"](
+                header=T["std_msgs/msg/Header"](
+                    stamp=T["builtin_interfaces/msg/Time"](sec=i // 10, nanosec=(i % 10) * 10**8),
+                    frame_id="world"),
+                pose=T["geometry_msgs/msg/Pose"](
+                    position=T["geometry_msgs/msg/Point"](x=0.01 * i, y=0.0, z=0.0),
+                    orientation=T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0)))
+            w.write(conn, i * 10**8, store.serialize_cdr(msg, msg.__msgtype__))
+    out = tmp_path / "o.mcap"
+    proc = imitate("ingest", str(bag), "--body", "/hand", "-o", str(out))
+    assert proc.returncode == 0, proc.stderr
+    from pipeline.log import LogReader
+    from pipeline.provenance import sha256_file
+
+    prov = LogReader(out).provenance
+    assert prov.inputs == [{"name": "bag", "sha256": sha256_file(bag)}]

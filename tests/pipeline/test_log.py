@@ -187,3 +187,20 @@ def test_sigkill_mid_write_leaves_no_output(tmp_path: Path) -> None:
     assert len(stale) == 1  # the dead writer's temp file, never the output
     _write_sample(out)  # the next writer of the same output removes it
     assert out.exists() and not list(tmp_path.glob(".killed.mcap.*.tmp"))
+
+
+def test_a_folder_input_is_hashed_by_its_files(tmp_path: Path) -> None:
+    """A ROS 2 bag is a folder: its provenance digest covers every file's name and bytes."""
+    from pipeline.provenance import sha256_file
+
+    bag = tmp_path / "bag"
+    bag.mkdir()
+    (bag / "metadata.yaml").write_text("a")
+    (bag / "bag_0.mcap").write_bytes(b"xyz")
+    first = sha256_file(bag)
+    assert first == sha256_file(bag) and len(first) == 64
+    (bag / "bag_0.mcap").write_bytes(b"xyZ")
+    assert sha256_file(bag) != first
+    (bag / "bag_0.mcap").write_bytes(b"xyz")
+    (bag / "bag_0.mcap").rename(bag / "bag_1.mcap")
+    assert sha256_file(bag) != first
