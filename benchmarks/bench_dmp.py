@@ -294,7 +294,7 @@ def profiles():
     t, P, Q = pose_demo()
     c = CartesianDMP(50).fit(t, P, Q)
     _profile("pose fit (orientation refinement = one rollout)", lambda: c.fit(t, P, Q), reps=5)
-    _profile("pose rollout (interpreted RKMK-Heun loop, 500 steps)",
+    _profile("pose rollout (interpreted tangent-space Heun loop, 500 steps)",
              lambda: c.rollout(dt=t[1] - t[0]), reps=5)
 
 

@@ -125,8 +125,8 @@ class CartesianDMP:
 
         ``start``/``goal``: 4x4 transform or ``(p, q)``; either part of a pair may be None
         (keep the demonstrated one). ``start_velocity``: ``(v, omega)`` in m/s and rad/s.
-        ``form="matrix"`` integrates the orientation in the seed's rotation-matrix form (Q is
-        still returned as quaternions).
+        ``form="matrix"`` maps the orientation by the rotation-matrix exponential (the seed's
+        form; Q is still returned as quaternions).
         """
         p0, q0 = split_pose(start, "start")
         pg, qg = split_pose(goal, "goal")

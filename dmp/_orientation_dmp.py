@@ -14,21 +14,23 @@ in the fixed frame, in rad per unit ``s``)::
 The seed's ``D_0`` scaling has the same defect as ``(g - y0)``: a rotation whose start and
 goal agree about an axis (or, as in drinking, overall) cannot be represented.
 
-Integration: a second-order Runge-Kutta-Munthe-Kaas (Heun) step on SO(3)/S^3 -- every update
-of the rotation is an exponential map, ``R <- exp([h (eta + eta~)/2]x) R``, so the rotation never
-leaves SO(3) (to rounding; the matrix form also applies one Newton step of the polar
-decomposition, ``R <- R (3 I - R^T R) / 2``, so rounding does not accumulate over long runs).
-The rollout integrates on a fixed grid of ``H_MAX = 1/500`` of the movement (independent of
-``dt`` and tau, so every rollout samples one and the same trajectory of the phase) and samples
-it at the output times by cubic Hermite interpolation in the tangent space (``theta(0) = 0``,
-``theta'(0) = eta_j``, ``theta(H) = log(q_{j+1} q_j^-1)``, ``theta'(H) = dexp^-1(eta_{j+1})``;
-error O(H^4), exact at grid points); the closed-loop :meth:`OrientationDMP.step` splits a
-``dt`` longer than ``H_MAX`` into equal substeps. Global error O(H^2).
+Integration: in the tangent space of the goal (``dmp._so3_tangent``): the error rotation
+``e = log(R_g R^T)`` obeys the closed ODE ``e' = -J_r(e)^-1 eta`` next to ``eta' = ...``, stepped by
+Heun's method with plain floats (no exponential map in the loop); the rotation is recovered
+afterwards, vectorized, as ``R = exp(-[e]x) R_g`` (``q = exp(-e) * q_g``), so it is on SO(3) /
+S^3 to rounding by construction, whatever the length of the run. The rollout integrates on a
+fixed grid of ``H_MAX = 1/500`` of the movement (independent of ``dt`` and tau, so every rollout
+samples one and the same trajectory of the phase) and samples it at the output times by cubic
+Hermite interpolation of ``e`` and ``eta`` (node values and derivatives; error O(H^4), exact at
+grid points); the closed-loop :meth:`OrientationDMP.step` splits a ``dt`` longer than ``H_MAX``
+into equal substeps. Global error O(H^2). The RKMK-Heun step on the group
+(``dmp._so3_integration``, the former integrator) is kept as the reference the tests compare
+with (agreement O(H^2)).
 Fitting: the forcing term from local-polynomial derivatives of the (sign-continuous)
 quaternions, then ``refine`` Gauss-Newton passes against the demonstrated rotations
 (:meth:`OrientationDMP._refine`), which remove the derivative estimation bias.
 The matrix form (``form="matrix"``, the seed's) and the quaternion form (``"quaternion"``, the
-default and faster) run the same algorithm in the two representations and agree to rounding.
+default) are the same ``e`` trajectory mapped by the matrix and the quaternion exponential.
 ``log`` never uses ``arccos`` (``dmp._so3``). Demonstrations are made sign-continuous first, so
 sign-flipped quaternions give the same model.
 
@@ -53,15 +55,18 @@ from dmp._derivatives import is_uniform, local_polynomial
 from dmp._dmp import DMP, FORMULATIONS
 from dmp._forcing_term import basis_matrix, gaussians
 from dmp._so3 import (
+    matrix_from_quat,
     quat_canonical,
     quat_conj,
     quat_continuous,
+    quat_exp,
     quat_from_matrix,
     quat_log,
     quat_mul,
     quat_normalize,
+    so3_exp,
 )
-from dmp._so3_integration import dense_matrix, dense_quat, integrate_matrix, integrate_quat
+from dmp._so3_tangent import dense_tangent, integrate_tangent
 
 #: longest internal integration step, in normalized time (500 steps per movement)
 H_MAX = 1.0 / 500.0
@@ -255,15 +260,18 @@ class OrientationDMP:
         s_out = np.arange(n) * h
         # internal grid s_j = j H, independent of dt and tau; outputs by dense interpolation
         M = max(1, math.ceil(s_out[-1] / H_MAX - 1e-9))
-        F = self._forcing(np.arange(M + 1) * H_MAX, q0, qg)
-        if form == "quaternion":
-            nodes = integrate_quat(q0, qg, eta0, F, H_MAX, self.alpha_z, self.beta_z)
-            Q, E = dense_quat(*nodes, H_MAX, s_out)
-        elif form == "matrix":
-            nodes = integrate_matrix(q0, qg, eta0, F, H_MAX, self.alpha_z, self.beta_z)
-            Q, E = dense_matrix(*nodes, H_MAX, s_out)
-        else:
+        if form not in ("quaternion", "matrix"):
             raise ValueError(f"form must be 'quaternion' or 'matrix', got {form!r}")
+        F = self._forcing(np.arange(M + 1) * H_MAX, q0, qg)
+        e0 = quat_log(quat_mul(qg, quat_conj(q0)))
+        nodes = integrate_tangent(e0, eta0, F, H_MAX, self.alpha_z, self.beta_z)
+        e, E = dense_tangent(*nodes, H_MAX, s_out)
+        # R = exp(-[e]x) R_g (q = exp(-e) * q_g): on SO(3) / S^3 to rounding
+        if form == "matrix":
+            Q = so3_exp(-e) @ matrix_from_quat(qg)
+        else:
+            Q = quat_mul(quat_exp(-e), qg)
+            Q /= np.linalg.norm(Q, axis=1, keepdims=True)
         if return_velocity:
             return t, Q, E * k
         return t, Q
@@ -278,8 +286,10 @@ class OrientationDMP:
         self, state: OrientationState, dt: float, tau: float = 1.0,
         coupling: np.ndarray | None = None,
     ) -> OrientationState:
-        """Advance by ``dt`` s (one RKMK-Heun step). ``coupling``: angular acceleration
-        (rad/s^2) added to ``eta'`` and held over the step; ``state.q`` may be measured."""
+        """Advance by ``dt`` s (Heun steps of the tangent-space system, as :meth:`rollout`).
+
+        ``coupling``: angular acceleration (rad/s^2) added to ``eta'`` and held over the step;
+        ``state.q`` may be measured."""
         if not dt > 0 or not tau > 0:
             raise ValueError("dt and tau must be > 0")
         k = tau / self.duration
@@ -288,11 +298,10 @@ class OrientationDMP:
         F = self._forcing(state.s + np.arange(m + 1) * (h / m), state.q0, state.goal)
         if coupling is not None:
             F = F + np.asarray(coupling, dtype=float) / (k * k)
-        Q, E, _ = integrate_quat(
-            quat_normalize(state.q), state.goal, state.omega / k, F, h / m, self.alpha_z,
-            self.beta_z,
-        )
-        return OrientationState(state.s + h, Q[-1], E[-1] * k, state.q0, state.goal)
+        e0 = quat_log(quat_mul(state.goal, quat_conj(quat_normalize(state.q))))
+        e, _, E, _ = integrate_tangent(e0, state.omega / k, F, h / m, self.alpha_z, self.beta_z)
+        q = quat_normalize(quat_mul(quat_exp(-e[-1]), state.goal))
+        return OrientationState(state.s + h, q, E[-1] * k, state.q0, state.goal)
 
     def get_params(self) -> dict[str, Any]:
         """Plain-dict parameters (module docstring); arrays are copies."""

@@ -96,11 +96,9 @@ def fit_batch(
     y0 = Y[:, 0, :].copy()
     goal = Y[:, -1, :].copy()
     # start velocity from a local polynomial over the first window (in s units)
-    m = min(n, max(model.derivative_window, model.derivative_order + 1))
-    v0 = local_polynomial(
-        s[:m], np.moveaxis(Y[:, :m, :], 1, 0), window=m,
-        order=min(model.derivative_order, m - 1), n_derivatives=1,
-    )[1][0]  # (B, d), dY/ds at s = 0
+    # (linear in Y: the local polynomial's weights for dY/ds at s = 0 are part of the design)
+    wv = dz["v0_weights"]
+    v0 = np.tensordot(wv, Y[:, : wv.size, :], axes=([0], [1]))  # (B, d)
     K, D = model.K, model.D
     for a in range(0, B, chunk):
         b = min(B, a + chunk)
@@ -176,7 +174,11 @@ def design(model: Any, s: np.ndarray) -> dict[str, Any]:
         return hit
     x = phase(s, model.alpha_x)
     Phi = basis_matrix(x, model.centers, model.widths)
-    out: dict[str, Any] = {"x": x, "Phi": Phi}
+    # start velocity dY/ds(0) from a local polynomial over the first window: its weights
+    m = min(s.size, max(model.derivative_window, model.derivative_order + 1))
+    wv = local_polynomial(s[:m], np.eye(m), window=m, order=min(model.derivative_order, m - 1),
+                          n_derivatives=1)[1][0]
+    out: dict[str, Any] = {"x": x, "Phi": Phi, "v0_weights": wv}
     if model.method == "trajectory":
         n = s.size
         # responses of the continuous-time model: simulated on the rollout's internal grid
@@ -195,15 +197,15 @@ def design(model: Any, s: np.ndarray) -> dict[str, Any]:
         M = Phi
     G = M.T @ M
     G[np.diag_indices_from(G)] += model.regularization * np.trace(G) / G.shape[0]
-    # (N, n): weights = Pm @ target; G^-1 (Cholesky, N right-hand sides) times M^T is 3x
-    # faster than triangular solves with n right-hand sides and as accurate for SPD G
-    Pm = cho_solve(cho_factor(G), np.eye(G.shape[0])) @ M.T
+    # weights = (target^T M) G^-1: G^-1 by Cholesky with N right-hand sides (N x N, cheap);
+    # no (N, n) projection matrix is formed (that product cost as much as a fit)
+    Gi = cho_solve(cho_factor(G), np.eye(G.shape[0]))
 
     def solve(target: np.ndarray) -> np.ndarray:
         """Weights (c, d, N) for targets (c, n, d)."""
-        return np.tensordot(target, Pm, axes=([1], [1]))
+        return np.tensordot(target, M, axes=([1], [0])) @ Gi
 
     if model.method == "trajectory":
-        out["proj"] = {k: Pm @ out[k] for k in ("e00", "e01", "r1", "rx")}
+        out["proj"] = {k: Gi @ (M.T @ out[k]) for k in ("e00", "e01", "r1", "rx")}
     out["solve"] = solve
     return cache_put(key, out)

@@ -2,7 +2,7 @@
 
 Tolerance for a smooth rotation: as for position (tests/dmp/test_dmp.py), the basis bound
 ``A (omega / (N - 1))^2 / 8`` with A the largest rotation angle; the fit is refined against the
-demonstrated rotations, and the RKMK-Heun integration error (O(h^2), h <= 1/500) is far below.
+demonstrated rotations, and the Heun integration error (O(h^2), h <= 1/500) is far below.
 """
 
 import numpy as np

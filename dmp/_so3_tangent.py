@@ -1,0 +1,138 @@
+"""The orientation transformation system integrated in the tangent space of the goal.
+
+With ``E = R_g R^T = exp([e]x)`` (``e = log(R_g R^T)``, the DMP's error rotation) and
+``R' = [eta]x R``, ``E' = -E [eta]x``; the right-trivialized derivative of the exponential map
+(``d/ds exp([e]x) = exp([e]x) [J_r(e) e']x``) turns this into a closed ODE in ``R^3 x R^3``::
+
+    e'   = -J_r(e)^-1 eta = -(eta + e x eta / 2 + c(|e|) e x (e x eta)),
+           c(theta) = (1 - (theta / 2) cot(theta / 2)) / theta^2   (1/12 + theta^2/720 + ...)
+    eta' = alpha_z (beta_z e - eta) + f(s)
+
+(Ude et al. 2014's system, the same trajectory; e.g. Sola, Deray & Atchuthan 2018, eq. 144,
+for ``J_r^-1``). The state is plain floats -- no exponential map, no normalization in the loop --
+and the rotation is recovered afterwards, vectorized, as ``R = exp(-[e]x) R_g``
+(``q = exp(-e) * q_g``), which is on SO(3) / S^3 to rounding by construction. ``e`` stays the
+shortest-arc log (``|e| <= pi``): when a step ends past ``pi`` it is mapped to the other branch
+``e - 2 pi e / |e|`` (the same rotation), exactly where the rotation form's ``log`` switches.
+The step is Heun's method (second order, as the RKMK-Heun step of ``dmp._so3_integration``,
+which is kept as the reference); both converge to the same continuous trajectory.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+TWO_PI = 2.0 * math.pi
+
+
+def integrate_tangent(e0, eta0, F, h, az, bz):
+    """Heun's method for ``(e, eta)`` over the grid of ``F`` (n, 3), step ``h``.
+
+    Returns
+    -------
+    e : ndarray (n, 3)
+        Error rotation at the nodes (shortest arc).
+    e_end : ndarray (n - 1, 3)
+        End value of step j on the branch of ``e[j]`` (differs from ``e[j + 1]`` only where
+        the step crossed ``|e| = pi``), for dense output.
+    eta, etad : ndarray (n, 3)
+        Angular velocity and its derivative at the nodes.
+    """
+    n = F.shape[0]
+    Fl = F.tolist()
+    ex, ey, ez = (float(v) for v in e0)
+    wx, wy, wz = (float(v) for v in eta0)
+    K = az * bz
+    hh = 0.5 * h
+    tan, sqrt, pi = math.tan, math.sqrt, math.pi
+    E_, W_, A_, X_ = [], [], [], []
+    for i in range(n):
+        # stage 1 at (e, eta)
+        t2 = ex * ex + ey * ey + ez * ez
+        if t2 < 1e-4:
+            c = 1.0 / 12.0 + t2 * (1.0 / 720.0 + t2 / 30240.0)
+        else:
+            th = 0.5 * sqrt(t2)
+            c = (1.0 - th / tan(th)) / t2
+        px, py, pz = ey * wz - ez * wy, ez * wx - ex * wz, ex * wy - ey * wx  # e x eta
+        d1x = -(wx + 0.5 * px + c * (ey * pz - ez * py))
+        d1y = -(wy + 0.5 * py + c * (ez * px - ex * pz))
+        d1z = -(wz + 0.5 * pz + c * (ex * py - ey * px))
+        f0 = Fl[i]
+        a1x = K * ex - az * wx + f0[0]
+        a1y = K * ey - az * wy + f0[1]
+        a1z = K * ez - az * wz + f0[2]
+        E_.append((ex, ey, ez))
+        W_.append((wx, wy, wz))
+        A_.append((a1x, a1y, a1z))
+        if i == n - 1:
+            break
+        # stage 2 at the Euler predictor
+        qx, qy, qz = ex + h * d1x, ey + h * d1y, ez + h * d1z
+        vx, vy, vz = wx + h * a1x, wy + h * a1y, wz + h * a1z
+        t2 = qx * qx + qy * qy + qz * qz
+        if t2 < 1e-4:
+            c = 1.0 / 12.0 + t2 * (1.0 / 720.0 + t2 / 30240.0)
+        else:
+            th = 0.5 * sqrt(t2)
+            c = (1.0 - th / tan(th)) / t2
+        px, py, pz = qy * vz - qz * vy, qz * vx - qx * vz, qx * vy - qy * vx
+        d2x = -(vx + 0.5 * px + c * (qy * pz - qz * py))
+        d2y = -(vy + 0.5 * py + c * (qz * px - qx * pz))
+        d2z = -(vz + 0.5 * pz + c * (qx * py - qy * px))
+        if t2 > pi * pi:  # the attractor acts on the shortest-arc error
+            k = 1.0 - TWO_PI / sqrt(t2)
+            gx, gy, gz = qx * k, qy * k, qz * k
+        else:
+            gx, gy, gz = qx, qy, qz
+        f1 = Fl[i + 1]
+        a2x = K * gx - az * vx + f1[0]
+        a2y = K * gy - az * vy + f1[1]
+        a2z = K * gz - az * vz + f1[2]
+        ex, ey, ez = ex + hh * (d1x + d2x), ey + hh * (d1y + d2y), ez + hh * (d1z + d2z)
+        wx, wy, wz = wx + hh * (a1x + a2x), wy + hh * (a1y + a2y), wz + hh * (a1z + a2z)
+        X_.append((ex, ey, ez))
+        t2 = ex * ex + ey * ey + ez * ez
+        if t2 > pi * pi:
+            k = 1.0 - TWO_PI / sqrt(t2)
+            ex, ey, ez = ex * k, ey * k, ez * k
+    e = np.array(E_)
+    e_end = np.array(X_).reshape(-1, 3)
+    return e, e_end, np.array(W_), np.array(A_)
+
+
+def error_rate(e: np.ndarray, eta: np.ndarray) -> np.ndarray:
+    """``e' = -J_r(e)^-1 eta`` (vectorized over rows)."""
+    t2 = np.einsum("ij,ij->i", e, e)
+    small = t2 < 1e-4
+    th = 0.5 * np.sqrt(np.where(small, 1.0, t2))
+    c = np.where(small, 1.0 / 12.0 + t2 * (1.0 / 720.0 + t2 / 30240.0),
+                 (1.0 - th / np.tan(th)) / np.where(small, 1.0, t2))
+    p = np.cross(e, eta)
+    return -(eta + 0.5 * p + c[:, None] * np.cross(e, p))
+
+
+def dense_tangent(e, e_end, eta, etad, Hs, s_out):
+    """``e`` and ``eta`` at ``s_out`` by cubic Hermite interpolation of the node values and
+    derivatives (error O(H^4); exact at the nodes)."""
+    if len(e) == 1:
+        return np.repeat(e, len(s_out), 0), np.repeat(eta, len(s_out), 0)
+    j = np.clip(np.floor(s_out / Hs + 1e-9).astype(int), 0, len(e) - 2)
+    u = s_out / Hs - j
+    u = np.where(np.abs(u) < 1e-9, 0.0, np.where(np.abs(u - 1) < 1e-9, 1.0, u))
+    u2, u3 = u * u, u * u * u
+    h00 = (2 * u3 - 3 * u2 + 1)[:, None]
+    h10 = ((u3 - 2 * u2 + u) * Hs)[:, None]
+    h01 = (-2 * u3 + 3 * u2)[:, None]
+    h11 = ((u3 - u2) * Hs)[:, None]
+    e1 = e_end[j]
+    de0 = error_rate(e[j], eta[j])
+    de1 = error_rate(e1, eta[j + 1])
+    E = h00 * e[j] + h10 * de0 + h01 * e1 + h11 * de1
+    W = h00 * eta[j] + h10 * etad[j] + h01 * eta[j + 1] + h11 * etad[j + 1]
+    on0, on1 = u == 0.0, u == 1.0
+    E[on0], E[on1] = e[j[on0]], e[j[on1] + 1]
+    W[on0], W[on1] = eta[j[on0]], eta[j[on1] + 1]
+    return E, W
