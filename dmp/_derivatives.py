@@ -10,14 +10,17 @@ window is shifted inward (same size), so the ends are estimated from one-sided d
 
 Everything is vectorized: all windows are solved at once as a batch of small normal equations
 (time offsets scaled to [-1, 1] first, so they stay well conditioned); for uniform samples and an
-odd window the identical estimator runs as a Savitzky-Golay filter
-(:func:`scipy.signal.savgol_filter`, ``mode="interp"``).
+odd window the identical estimator runs as a fixed filter (a Savitzky-Golay filter with
+:func:`scipy.signal.savgol_filter`'s ``mode="interp"`` ends), whose weights are read off the
+general solver once per (window, order, step) and cached.
 """
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
-from scipy.signal import savgol_filter
+from numpy.lib.stride_tricks import sliding_window_view
 
 
 def local_polynomial(
@@ -58,12 +61,26 @@ def local_polynomial(
         raise ValueError(f"order {order} too low for {n_derivatives} derivatives (window {window})")
     if window % 2 == 1 and n > 4 * window and is_uniform(t):
         # uniform samples: the same estimator is a fixed filter (Savitzky-Golay; at the ends
-        # scipy's mode="interp" fits the same inward-shifted window)
+        # the same inward-shifted window), its weights computed once per grid step
         delta = (t[-1] - t[0]) / (n - 1)
-        return [
-            savgol_filter(Y, window, order, deriv=k, delta=delta, axis=0, mode="interp")
-            for k in range(n_derivatives + 1)
-        ]
+        ops = _uniform_operators(window, order, n_derivatives, float(delta))
+        Yf = Y.reshape(n, -1)
+        win = sliding_window_view(Yf, window, axis=0)  # (n - window + 1, m, window)
+        half = window // 2
+        out = []
+        for head, mid, tail in ops:
+            d = np.empty_like(Yf)
+            d[:half] = head @ Yf[:window]
+            d[half : n - half] = win @ mid
+            d[n - half :] = tail @ Yf[n - window :]
+            out.append(d.reshape(Y.shape))
+        return out
+    return _general(t, Y, window, order, n_derivatives)
+
+
+def _general(t: np.ndarray, Y: np.ndarray, window: int, order: int, n_derivatives: int):
+    """The estimator for any sample times: all windows' normal equations solved at once."""
+    n = t.size
     half = window // 2
     start = np.clip(np.arange(n) - half, 0, n - window)
     idx = start[:, None] + np.arange(window)  # (T, W)
@@ -83,6 +100,23 @@ def local_polynomial(
         d = coef[:, k, :] * fact / scale[:, None] ** k
         out.append(d.reshape(Y.shape))
     return out
+
+
+@lru_cache(maxsize=32)
+def _uniform_operators(window: int, order: int, n_derivatives: int, delta: float):
+    """Weights of the uniform-grid estimator: per derivative ``(head (h, W), mid (W,), tail
+    (h, W))``, ``h = W // 2``, read off the general solver applied to unit samples (so the
+    filter is the same estimator, window shifted inward at the ends, to rounding)."""
+    m = 2 * window
+    t = np.arange(m) * delta
+    half = window // 2
+    res = _general(t, np.eye(m), window, order, n_derivatives)
+    out = []
+    for d in res:
+        d.flags.writeable = False
+        out.append((d[:half, :window].copy(), d[half, :window].copy(),
+                    d[m - half :, m - window :].copy()))
+    return tuple(out)
 
 
 def derivatives(

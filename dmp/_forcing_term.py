@@ -84,15 +84,18 @@ def basis_matrix(x: np.ndarray, c: np.ndarray, h: np.ndarray) -> np.ndarray:
     largest one (a log-sum-exp shift), so the normalization stays finite everywhere.
     """
     x = np.asarray(x, dtype=float)
-    psi = x[:, None] - c
+    # computed as (N, T) rows and returned transposed (a Fortran-ordered view): the
+    # trajectory-level fit filters the basis functions along time, as contiguous rows
+    psi = np.subtract.outer(np.asarray(c, dtype=float), x)
     psi *= psi
-    psi *= -h
-    far = psi.max(axis=1) < -600.0  # exp would underflow below ~1e-260
+    psi *= -np.asarray(h, dtype=float)[:, None]
+    top = psi.max(axis=0)
+    far = top < -600.0  # exp would underflow below ~1e-260
     if far.any():
-        psi[far] -= psi[far].max(axis=1, keepdims=True)
+        psi[:, far] -= top[far]
     np.exp(psi, out=psi)
-    psi *= (x / psi.sum(axis=1))[:, None]
-    return psi
+    psi *= x / psi.sum(axis=0)
+    return psi.T
 
 
 def gaussians(x: np.ndarray, c: np.ndarray, h: np.ndarray) -> np.ndarray:

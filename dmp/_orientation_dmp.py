@@ -218,10 +218,18 @@ class OrientationDMP:
             dW[bad] = 0.0
             self.weights = self.weights + dW
 
-    def _forcing(self, s: np.ndarray, q0: np.ndarray, qg: np.ndarray) -> np.ndarray:
-        """``f_0(x(s))`` (n, 3)."""
-        x = phase(s, self.alpha_x)
-        F = basis_matrix(x, self.centers, self.widths) @ self.weights.T
+    def _forcing(
+        self, s: np.ndarray, q0: np.ndarray, qg: np.ndarray, grid: tuple | None = None
+    ) -> np.ndarray:
+        """``f_0(x(s))`` (n, 3); ``grid = (n, h)``: ``s = k h``, basis cached."""
+        if grid is None:
+            x = phase(s, self.alpha_x)
+            Phi = basis_matrix(x, self.centers, self.widths)
+        else:
+            lin = self._lin
+            lin.centers, lin.widths = self.centers, self.widths
+            x, Phi = lin._basis_on_grid(*grid)
+        F = Phi @ self.weights.T
         e0 = quat_log(quat_mul(qg, quat_conj(q0)))
         if self.formulation == "hoffmann2009":
             return self.K * F - self.K * np.outer(x, e0)
@@ -262,7 +270,7 @@ class OrientationDMP:
         M = max(1, math.ceil(s_out[-1] / H_MAX - 1e-9))
         if form not in ("quaternion", "matrix"):
             raise ValueError(f"form must be 'quaternion' or 'matrix', got {form!r}")
-        F = self._forcing(np.arange(M + 1) * H_MAX, q0, qg)
+        F = self._forcing(np.arange(M + 1) * H_MAX, q0, qg, grid=(M + 1, H_MAX))
         e0 = quat_log(quat_mul(qg, quat_conj(q0)))
         nodes = integrate_tangent(e0, eta0, F, H_MAX, self.alpha_z, self.beta_z)
         e, E = dense_tangent(*nodes, H_MAX, s_out)

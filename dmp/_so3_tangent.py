@@ -46,8 +46,10 @@ def integrate_tangent(e0, eta0, F, h, az, bz):
     wx, wy, wz = (float(v) for v in eta0)
     K = az * bz
     hh = 0.5 * h
-    tan, sqrt, pi = math.tan, math.sqrt, math.pi
-    E_, W_, A_, X_ = [], [], [], []
+    tan, sqrt = math.tan, math.sqrt
+    pi2 = math.pi * math.pi
+    rec, rec_end = [], []
+    put, put_end = rec.append, rec_end.append
     for i in range(n):
         # stage 1 at (e, eta)
         t2 = ex * ex + ey * ey + ez * ez
@@ -64,9 +66,7 @@ def integrate_tangent(e0, eta0, F, h, az, bz):
         a1x = K * ex - az * wx + f0[0]
         a1y = K * ey - az * wy + f0[1]
         a1z = K * ez - az * wz + f0[2]
-        E_.append((ex, ey, ez))
-        W_.append((wx, wy, wz))
-        A_.append((a1x, a1y, a1z))
+        put((ex, ey, ez, wx, wy, wz, a1x, a1y, a1z))
         if i == n - 1:
             break
         # stage 2 at the Euler predictor
@@ -82,7 +82,7 @@ def integrate_tangent(e0, eta0, F, h, az, bz):
         d2x = -(vx + 0.5 * px + c * (qy * pz - qz * py))
         d2y = -(vy + 0.5 * py + c * (qz * px - qx * pz))
         d2z = -(vz + 0.5 * pz + c * (qx * py - qy * px))
-        if t2 > pi * pi:  # the attractor acts on the shortest-arc error
+        if t2 > pi2:  # the attractor acts on the shortest-arc error
             k = 1.0 - TWO_PI / sqrt(t2)
             gx, gy, gz = qx * k, qy * k, qz * k
         else:
@@ -93,25 +93,32 @@ def integrate_tangent(e0, eta0, F, h, az, bz):
         a2z = K * gz - az * vz + f1[2]
         ex, ey, ez = ex + hh * (d1x + d2x), ey + hh * (d1y + d2y), ez + hh * (d1z + d2z)
         wx, wy, wz = wx + hh * (a1x + a2x), wy + hh * (a1y + a2y), wz + hh * (a1z + a2z)
-        X_.append((ex, ey, ez))
+        put_end((ex, ey, ez))
         t2 = ex * ex + ey * ey + ez * ez
-        if t2 > pi * pi:
+        if t2 > pi2:
             k = 1.0 - TWO_PI / sqrt(t2)
             ex, ey, ez = ex * k, ey * k, ez * k
-    e = np.array(E_)
-    e_end = np.array(X_).reshape(-1, 3)
-    return e, e_end, np.array(W_), np.array(A_)
+    out = np.array(rec)
+    e_end = np.array(rec_end).reshape(-1, 3)
+    return out[:, 0:3], e_end, out[:, 3:6], out[:, 6:9]
 
 
 def error_rate(e: np.ndarray, eta: np.ndarray) -> np.ndarray:
     """``e' = -J_r(e)^-1 eta`` (vectorized over rows)."""
-    t2 = np.einsum("ij,ij->i", e, e)
+    ex, ey, ez = e[:, 0], e[:, 1], e[:, 2]
+    wx, wy, wz = eta[:, 0], eta[:, 1], eta[:, 2]
+    t2 = ex * ex + ey * ey + ez * ez
     small = t2 < 1e-4
-    th = 0.5 * np.sqrt(np.where(small, 1.0, t2))
+    t2s = np.where(small, 1.0, t2)
+    th = 0.5 * np.sqrt(t2s)
     c = np.where(small, 1.0 / 12.0 + t2 * (1.0 / 720.0 + t2 / 30240.0),
-                 (1.0 - th / np.tan(th)) / np.where(small, 1.0, t2))
-    p = np.cross(e, eta)
-    return -(eta + 0.5 * p + c[:, None] * np.cross(e, p))
+                 (1.0 - th / np.tan(th)) / t2s)
+    px, py, pz = ey * wz - ez * wy, ez * wx - ex * wz, ex * wy - ey * wx
+    out = np.empty_like(eta)
+    out[:, 0] = -(wx + 0.5 * px + c * (ey * pz - ez * py))
+    out[:, 1] = -(wy + 0.5 * py + c * (ez * px - ex * pz))
+    out[:, 2] = -(wz + 0.5 * pz + c * (ex * py - ey * px))
+    return out
 
 
 def dense_tangent(e, e_end, eta, etad, Hs, s_out):
@@ -127,10 +134,10 @@ def dense_tangent(e, e_end, eta, etad, Hs, s_out):
     h10 = ((u3 - 2 * u2 + u) * Hs)[:, None]
     h01 = (-2 * u3 + 3 * u2)[:, None]
     h11 = ((u3 - u2) * Hs)[:, None]
-    e1 = e_end[j]
-    de0 = error_rate(e[j], eta[j])
-    de1 = error_rate(e1, eta[j + 1])
-    E = h00 * e[j] + h10 * de0 + h01 * e1 + h11 * de1
+    # node derivatives once per interval end (fewer rows than the outputs when dt < H)
+    de0 = error_rate(e[:-1], eta[:-1])
+    de1 = error_rate(e_end, eta[1:])
+    E = h00 * e[j] + h10 * de0[j] + h01 * e_end[j] + h11 * de1[j]
     W = h00 * eta[j] + h10 * etad[j] + h01 * eta[j + 1] + h11 * etad[j + 1]
     on0, on1 = u == 0.0, u == 1.0
     E[on0], E[on1] = e[j[on0]], e[j[on1] + 1]

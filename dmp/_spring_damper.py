@@ -140,14 +140,31 @@ def response_operator(K: float, D: float, h: float, u: np.ndarray) -> np.ndarray
 
     Linear in ``u``: the trajectory-level fit uses it on the basis functions.
     """
+    return response_rows(K, D, h, np.asarray(u, dtype=float).T).T
+
+
+def response_rows(K: float, D: float, h: float, u: np.ndarray) -> np.ndarray:
+    """:func:`response_operator` for inputs as rows, ``u`` (m, n) -> ``y`` (m, n).
+
+    One :func:`scipy.signal.lfilter` call along the contiguous axis; the zero initial state
+    ``w_0 = -P1 u_0`` (first-order hold) enters as the filter's initial condition: a
+    second-order free response is fixed by its first two values ``y_f(0), y_f(h)`` (from the
+    closed form :func:`expm_free`), and the transposed direct form's state is
+    ``zi = (y_f(0), y_f(h) + a_1 y_f(0))`` -- no (m, n) free-response array is formed.
+    """
     u = np.asarray(u, dtype=float)
-    n = u.shape[0]
+    m = u.shape[0]
     phi, p0, p1 = foh_matrices(float(K), float(D), float(h))
     bd = phi @ p1 + p0 - p1
-    E = expm_free(K, D, np.arange(n) * h)
     by, ay = _tf(phi, bd, (1.0, 0.0), p1[0])
-    # zero initial state: w_0 = -P1 u_0, whose free response is C exp(A s) w_0
-    return lfilter(by, ay, u, axis=0) - np.outer(E[:, 0, :] @ p1, u[0])
+    E = expm_free(K, D, np.array([0.0, h]))
+    yf0, yf1 = -(E[0, 0, :] @ p1), -(E[1, 0, :] @ p1)  # free response per unit u_0
+    # the filter's output includes the feedthrough b_0 u_0 at k = 0, so zi carries the rest
+    zi = np.empty((m, 2))
+    zi[:, 0] = yf0 * u[:, 0]
+    zi[:, 1] = (yf1 + ay[1] * yf0) * u[:, 0]
+    y, _ = lfilter(by, ay, u, axis=-1, zi=zi)
+    return y
 
 
 def step(

@@ -172,8 +172,11 @@ def design(model: Any, s: np.ndarray) -> dict[str, Any]:
     hit = _CACHE.get(key)
     if hit is not None:
         return hit
-    x = phase(s, model.alpha_x)
-    Phi = basis_matrix(x, model.centers, model.widths)
+    if is_uniform(s):  # shared with the other designs and the rollouts on this grid
+        x, Phi = model._basis_on_grid(s.size, 1.0 / (s.size - 1))
+    else:
+        x = phase(s, model.alpha_x)
+        Phi = basis_matrix(x, model.centers, model.widths)
     # start velocity dY/ds(0) from a local polynomial over the first window: its weights
     m = min(s.size, max(model.derivative_window, model.derivative_order + 1))
     wv = local_polynomial(s[:m], np.eye(m), window=m, order=min(model.derivative_order, m - 1),
@@ -187,12 +190,17 @@ def design(model: Any, s: np.ndarray) -> dict[str, Any]:
         nf = (n - 1) * m + 1
         xf = phase(np.arange(nf) / (nf - 1), model.alpha_x)
         Phif = Phi if m == 1 else basis_matrix(xf, model.centers, model.widths)
-        R = sd.response_operator(
-            model.K, model.D, 1.0 / (nf - 1), np.column_stack([np.ones(nf), xf, Phif])
-        )[::m]
+        # inputs as rows (contiguous for the filter): 1, x, then the basis functions
+        U = np.empty((Phif.shape[1] + 2, nf))
+        U[0] = 1.0
+        U[1] = xf
+        U[2:] = Phif.T  # contiguous rows (basis_matrix returns a transposed view)
+        R = sd.response_rows(model.K, model.D, 1.0 / (nf - 1), U)
+        if m > 1:
+            R = np.ascontiguousarray(R[:, ::m])
         E = sd.expm_free(model.K, model.D, s)
-        out.update(e00=E[:, 0, 0].copy(), e01=E[:, 0, 1].copy(), r1=R[:, 0], rx=R[:, 1])
-        M = R[:, 2:]
+        out.update(e00=E[:, 0, 0].copy(), e01=E[:, 0, 1].copy(), r1=R[0], rx=R[1])
+        M = R[2:].T  # (n, N), Fortran-ordered view: no copy in the products below
     else:
         M = Phi
     G = M.T @ M
