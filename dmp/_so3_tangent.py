@@ -49,7 +49,7 @@ def integrate_tangent(e0, eta0, F, h, az, bz):
     tan, sqrt = math.tan, math.sqrt
     pi2 = math.pi * math.pi
     rec, rec_end = [], []
-    put, put_end = rec.append, rec_end.append
+    put, put_end = rec.extend, rec_end.extend  # flat lists: np.fromiter is 4x faster
     for i in range(n):
         # stage 1 at (e, eta)
         t2 = ex * ex + ey * ey + ez * ez
@@ -98,15 +98,20 @@ def integrate_tangent(e0, eta0, F, h, az, bz):
         if t2 > pi2:
             k = 1.0 - TWO_PI / sqrt(t2)
             ex, ey, ez = ex * k, ey * k, ez * k
-    out = np.array(rec)
-    e_end = np.array(rec_end).reshape(-1, 3)
+    out = np.fromiter(rec, float, len(rec)).reshape(n, 9)
+    e_end = np.fromiter(rec_end, float, len(rec_end)).reshape(n - 1, 3)
     return out[:, 0:3], e_end, out[:, 3:6], out[:, 6:9]
 
 
 def error_rate(e: np.ndarray, eta: np.ndarray) -> np.ndarray:
     """``e' = -J_r(e)^-1 eta`` (vectorized over rows)."""
-    ex, ey, ez = e[:, 0], e[:, 1], e[:, 2]
-    wx, wy, wz = eta[:, 0], eta[:, 1], eta[:, 2]
+    return _error_rate_t(np.ascontiguousarray(e.T), np.ascontiguousarray(eta.T)).T
+
+
+def _error_rate_t(e: np.ndarray, eta: np.ndarray) -> np.ndarray:
+    """:func:`error_rate` on (3, k) arrays (contiguous components)."""
+    ex, ey, ez = e
+    wx, wy, wz = eta
     t2 = ex * ex + ey * ey + ez * ez
     small = t2 < 1e-4
     t2s = np.where(small, 1.0, t2)
@@ -115,9 +120,9 @@ def error_rate(e: np.ndarray, eta: np.ndarray) -> np.ndarray:
                  (1.0 - th / np.tan(th)) / t2s)
     px, py, pz = ey * wz - ez * wy, ez * wx - ex * wz, ex * wy - ey * wx
     out = np.empty_like(eta)
-    out[:, 0] = -(wx + 0.5 * px + c * (ey * pz - ez * py))
-    out[:, 1] = -(wy + 0.5 * py + c * (ez * px - ex * pz))
-    out[:, 2] = -(wz + 0.5 * pz + c * (ex * py - ey * px))
+    out[0] = -(wx + 0.5 * px + c * (ey * pz - ez * py))
+    out[1] = -(wy + 0.5 * py + c * (ez * px - ex * pz))
+    out[2] = -(wz + 0.5 * pz + c * (ex * py - ey * px))
     return out
 
 
@@ -130,16 +135,26 @@ def dense_tangent(e, e_end, eta, etad, Hs, s_out):
     u = s_out / Hs - j
     u = np.where(np.abs(u) < 1e-9, 0.0, np.where(np.abs(u - 1) < 1e-9, 1.0, u))
     u2, u3 = u * u, u * u * u
-    h00 = (2 * u3 - 3 * u2 + 1)[:, None]
-    h10 = ((u3 - 2 * u2 + u) * Hs)[:, None]
-    h01 = (-2 * u3 + 3 * u2)[:, None]
-    h11 = ((u3 - u2) * Hs)[:, None]
-    # node derivatives once per interval end (fewer rows than the outputs when dt < H)
-    de0 = error_rate(e[:-1], eta[:-1])
-    de1 = error_rate(e_end, eta[1:])
-    E = h00 * e[j] + h10 * de0[j] + h01 * e_end[j] + h11 * de1[j]
-    W = h00 * eta[j] + h10 * etad[j] + h01 * eta[j + 1] + h11 * etad[j + 1]
+    h00, h10 = 2 * u3 - 3 * u2 + 1, (u3 - 2 * u2 + u) * Hs
+    h01, h11 = -2 * u3 + 3 * u2, (u3 - u2) * Hs
+    # per interval: value and slope at both ends, for e and eta (node derivatives once per
+    # interval, fewer than the outputs when dt < H), as (24, m) rows; one gather of columns
+    m = len(e) - 1
+    eT, wT = e.T, eta.T
+    table = np.empty((24, m))
+    table[0:3] = eT[:, :-1]
+    table[3:6] = _error_rate_t(table[0:3], wT[:, :-1])
+    table[6:9] = e_end.T
+    table[9:12] = _error_rate_t(table[6:9], wT[:, 1:])
+    table[12:15] = wT[:, :-1]
+    table[15:18] = etad.T[:, :-1]
+    table[18:21] = wT[:, 1:]
+    table[21:24] = etad.T[:, 1:]
+    G = np.take(table, j, axis=1)
+    E = (h00 * G[0:3] + h10 * G[3:6] + h01 * G[6:9] + h11 * G[9:12]).T
+    W = (h00 * G[12:15] + h10 * G[15:18] + h01 * G[18:21] + h11 * G[21:24]).T
     on0, on1 = u == 0.0, u == 1.0
-    E[on0], E[on1] = e[j[on0]], e[j[on1] + 1]
-    W[on0], W[on1] = eta[j[on0]], eta[j[on1] + 1]
+    if on0.any() or on1.any():
+        E[on0], E[on1] = e[j[on0]], e[j[on1] + 1]
+        W[on0], W[on1] = eta[j[on0]], eta[j[on1] + 1]
     return E, W

@@ -126,12 +126,15 @@ def simulate_uniform(
     phi, p0, p1 = foh_matrices(float(K), float(D), float(h))
     bd = phi @ p1 + p0 - p1
     w0 = np.asarray(z0, dtype=float) - np.outer(p1, u[0])
-    E = expm_free(K, D, np.arange(n) * h)  # (n, 2, 2)
-    free = np.einsum("kij,jd->kid", E, w0)
+    # the free response C exp(A s_k) w_0 enters as the filters' initial state (its first two
+    # values fix it, as in :func:`response_rows`); a single sample needs no filter
+    if n == 1:
+        return w0[0] + p1[0] * u[0], w0[1] + p1[1] * u[0]
+    f1 = expm_free(K, D, np.array([h]))[0] @ w0  # free (y, v) at s = h
     by, ay = _tf(phi, bd, (1.0, 0.0), p1[0])
     bv, av = _tf(phi, bd, (0.0, 1.0), p1[1])
-    y = free[:, 0] + lfilter(by, ay, u, axis=0)
-    v = free[:, 1] + lfilter(bv, av, u, axis=0)
+    y, _ = lfilter(by, ay, u, axis=0, zi=np.stack([w0[0], f1[0] + ay[1] * w0[0]]))
+    v, _ = lfilter(bv, av, u, axis=0, zi=np.stack([w0[1], f1[1] + av[1] * w0[1]]))
     return y, v
 
 
