@@ -39,11 +39,16 @@ class NodeResult:
 
 
 def _execute(stage: str, inputs: list[str], output: str, params: dict[str, Any]
-             ) -> tuple[str, float]:
-    """Run one node (in a worker process or a Dask worker); returns (summary, seconds)."""
-    start = time.perf_counter()
-    summary = run_step(stage, inputs, output, params)
-    return summary, time.perf_counter() - start
+             ) -> tuple[str, InputError | None]:
+    """Run one node (in a worker process or a Dask worker).
+
+    Returns ``(summary, None)``, or ``("", error)`` for bad input: the error is a value, not an
+    exception, so executors do not log a traceback for what is the user's input, not a bug.
+    """
+    try:
+        return run_step(stage, inputs, output, params), None
+    except InputError as exc:
+        return "", exc
 
 
 def cached_key(path: Path) -> str | None:
@@ -222,11 +227,12 @@ def run_graph(
             for fut in ex.wait_any(list(running)):
                 node, start = running.pop(fut)
                 try:
-                    summary, _ = ex.result(fut)
-                    finish(NodeResult(node.id, "ran", time.perf_counter() - start, summary))
-                except InputError as exc:
-                    finish(NodeResult(node.id, "failed", time.perf_counter() - start,
-                                      exc.line(), exc))
+                    summary, error = ex.result(fut)
+                    if error is None:
+                        finish(NodeResult(node.id, "ran", time.perf_counter() - start, summary))
+                    else:
+                        finish(NodeResult(node.id, "failed", time.perf_counter() - start,
+                                          error.line(), error))
                 except Exception as exc:
                     finish(NodeResult(node.id, "failed", time.perf_counter() - start,
                                       f"{type(exc).__name__}: {exc}", exc))

@@ -31,6 +31,10 @@ class InputError(ValueError):
         """The single line the CLI prints after ``imitate: error: ``."""
         return self.message if self.path is None else f"{self.path}: {self.message}"
 
+    def __reduce__(self) -> tuple[type, tuple[str | None, str]]:
+        """Rebuild from (path, message): the error crosses process boundaries (``--jobs``)."""
+        return (type(self), (self.path, self.message))
+
 
 class NotImplementedStage(InputError):
     """A stage whose issue has not landed yet: exit 2 with "not implemented yet"."""
@@ -38,3 +42,6 @@ class NotImplementedStage(InputError):
     def __init__(self, stage: str) -> None:
         super().__init__(None, f"{stage}: not implemented yet")
         self.stage = stage
+
+    def __reduce__(self) -> tuple[type, tuple[str]]:
+        return (type(self), (self.stage,))

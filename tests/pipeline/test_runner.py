@@ -105,12 +105,14 @@ def test_dask_local_cluster_gives_identical_outputs(tmp_path: Path, recordings: 
     assert _outputs(local) == _outputs(dask)
 
 
-def test_failure_skips_downstream_and_reports_the_file(tmp_path: Path, recordings: Path) -> None:
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_failure_skips_downstream_and_reports_the_file(tmp_path: Path, recordings: Path,
+                                                       jobs: int) -> None:
     bad = tmp_path / "broken.csv"
     bad.write_text("not a recording\n")
     cfg = _config(tmp_path, recordings)
     cfg.write_text(cfg.read_text() + f'\n[[demo]]\nname = "broken"\npath = "{bad.as_posix()}"\n')
-    status = {r.node: r for r in run_graph(load_graph(cfg))}
+    status = {r.node: r for r in run_graph(load_graph(cfg), jobs=jobs)}
     assert status["ingest:broken"].status == "failed"
     assert str(bad) in status["ingest:broken"].summary
     assert status["mirror:broken"].status == "skipped"
@@ -183,3 +185,22 @@ def test_a_label_file_found_beside_the_recording_is_an_input(tmp_path: Path,
     stem = labels[0].name.replace("_manually_segmented.json", "")
     assert status[f"ingest:{stem}"] == "ran"
     assert sum(v == "ran" for v in status.values()) == 2  # its ingest and mirror only
+
+
+@pytest.mark.parametrize("executor", ["local", "dask"])
+def test_cli_run_bad_input_in_parallel_is_one_line(tmp_path: Path, recordings: Path,
+                                                   executor: str) -> None:
+    import subprocess
+
+    bad = tmp_path / "broken.csv"
+    bad.write_text("not a recording\n")
+    cfg = _config(tmp_path, recordings)
+    cfg.write_text(cfg.read_text() + f'\n[[demo]]\nname = "broken"\npath = "{bad.as_posix()}"\n')
+    root = Path(__file__).resolve().parents[2]
+    proc = subprocess.run([sys.executable, "-m", "pipeline.cli", "run", str(cfg), "-j", "2",
+                           "--executor", executor], capture_output=True, text=True, cwd=root)
+    assert proc.returncode == 2, proc.stderr
+    assert "Traceback" not in proc.stderr and "ERROR" not in proc.stderr
+    assert proc.stderr.strip().splitlines()[-1].startswith("imitate: error: ")
+    assert str(bad) in proc.stderr
+    assert sum(line.startswith("ran ") for line in proc.stdout.splitlines()) == 4
