@@ -165,8 +165,7 @@ def case_pose():
         row(f"imitate CartesianDMP refine={refine} (cold)", fc, rw, rmse(P2, P),
             f" m, rot {rms:.2e} deg rms / {mx:.2e} max")
         ours[refine] = (fc, fw, rw, rmse(P2, P), rms)
-        if refine == 1:
-            print(f"  {'':<34s} fit {fw * 1e3:9.3f} ms warm")
+        print(f"  {'':<34s} fit {fw * 1e3:9.3f} ms warm")
     mp = {}
     try:
         from movement_primitives.dmp import CartesianDMP as MPC
@@ -189,7 +188,8 @@ def case_pose():
         for refine in (1, 0):
             fc, fw, rw, e, o = ours[refine]
             print(f"  ratio vs movement_primitives ({fastest}), refine={refine}: fit "
-                  f"{f_mp / fc:.1f}x (target >= 50x); rollout {r_mp / rw:.1f}x (target >= 20x); "
+                  f"{f_mp / fc:.1f}x cold, {f_mp / fw:.1f}x warm (target >= 50x); rollout "
+                  f"{r_mp / rw:.1f}x (target >= 20x); "
                   f"position error {e_mp / e:.0f}x, rotation error {o_mp / o:.0f}x lower "
                   f"(target >= 10x)")
     return ours, mp
@@ -298,16 +298,53 @@ def profiles():
              lambda: c.rollout(dt=t[1] - t[0]), reps=5)
 
 
+def summary(joints, pose, batch):
+    """One line per target: measured ratio (cold / warm) and whether it is met."""
+    res, mp = joints
+    ours, mpp = pose
+    print("targets (ratio = movement_primitives' fastest step / ours; cold = new sample grid):")
+    lines = []
+    if mp:
+        r = min(mp, key=lambda k: mp[k][1])
+        f_mp, r_mp, e_mp = mp[r]
+        fc, fw, rc, rw, err = res["hoffmann2009", "trajectory"]
+        lines += [("7-DOF fit (trajectory)", 20, f_mp / fc, f_mp / fw),
+                  ("7-DOF fit (ridge)", 20, f_mp / res["hoffmann2009", "ridge"][0],
+                   f_mp / res["hoffmann2009", "ridge"][1]),
+                  ("7-DOF rollout", 50, r_mp / rc, r_mp / rw),
+                  ("7-DOF error", 10, None, e_mp / err)]
+    if mpp:
+        r = min(mpp, key=lambda k: mpp[k][1])
+        f_mp, r_mp, e_mp, o_mp = mpp[r]
+        for refine in (1, 0):
+            fc, fw = ours[refine][:2]
+            lines.append((f"pose fit (refine={refine})", 50, f_mp / fc, f_mp / fw))
+        lines += [("pose rollout (warm only timed)", 20, None, r_mp / ours[1][2]),
+                  ("pose position error", 10, None, e_mp / ours[1][3]),
+                  ("pose rotation error (refine=1)", 10, None, o_mp / ours[1][4]),
+                  ("pose rotation error (refine=0)", 10, None, o_mp / ours[0][4])]
+    for name, target, c, w in lines:
+        if c is None:  # one number (accuracy, or timed warm only)
+            state = "met" if w >= target else "MISSED"
+            print(f"  {name:<32s} {'':13s}{w:7.1f}x        target >= {target}x: {state}")
+            continue
+        state = "met" if c >= target else ("met warm only" if w >= target else "MISSED")
+        print(f"  {name:<32s} {c:7.1f}x cold {w:7.1f}x warm   target >= {target}x: {state}")
+    print(f"  {'batch 10,000 7-DOF fits':<32s} {batch:7.2f} s          target < 10 s: "
+          f"{'met' if batch < 10 else 'MISSED'}")
+
+
 def main():
     import numpy
     import scipy
     print(f"numpy {numpy.__version__}, scipy {scipy.__version__}, {os.cpu_count()} CPUs, "
           f"OPENBLAS_NUM_THREADS={os.environ['OPENBLAS_NUM_THREADS']}")
-    case_joints()
-    case_pose()
+    joints = case_joints()
+    pose = case_pose()
     profiles()
-    case_batch()
+    batch = case_batch()
     case_real()
+    summary(joints, pose, batch)
 
 
 if __name__ == "__main__":

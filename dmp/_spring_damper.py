@@ -16,7 +16,9 @@ read off one 4x4 matrix exponential. The only approximation is the piecewise-lin
 forcing term (local error O(h^3), global O(h^2), with the constant h^2/12 max|u''|); there is no
 lagged forcing term and no Euler step. For a uniform grid the recursion is an LTI filter, so a
 whole open-loop rollout is one call of :func:`scipy.signal.lfilter` (C speed, any number of
-dimensions at once) plus the closed-form free response ``C exp(A s_k) w_0``.
+dimensions at once); the free response ``C exp(A s_k) w_0`` of the initial state enters as the
+filter's initial condition (fixed by its first two values, from the closed form
+:func:`expm_free`).
 """
 
 from __future__ import annotations
@@ -129,7 +131,7 @@ def simulate_uniform(
     # the free response C exp(A s_k) w_0 enters as the filters' initial state (its first two
     # values fix it, as in :func:`response_rows`); a single sample needs no filter
     if n == 1:
-        return w0[0] + p1[0] * u[0], w0[1] + p1[1] * u[0]
+        return (w0[0] + p1[0] * u[0])[None], (w0[1] + p1[1] * u[0])[None]
     f1 = expm_free(K, D, np.array([h]))[0] @ w0  # free (y, v) at s = h
     by, ay = _tf(phi, bd, (1.0, 0.0), p1[0])
     bv, av = _tf(phi, bd, (0.0, 1.0), p1[1])

@@ -51,3 +51,23 @@ def test_second_order_convergence_and_filter_matches_recurrence():
             rec.append(yy[0])
         np.testing.assert_allclose(y[:, 0], rec, atol=1e-12)
     assert errs[0] / errs[1] == pytest.approx(4.0, rel=0.1)  # O(h^2)
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 50])
+def test_initial_state_enters_the_filter_exactly(n):
+    """The free response (initial state) is the filter's initial condition: equal to the
+    step recursion from the same state, also for the shortest grids."""
+    rng = np.random.default_rng(n)
+    h = 0.01
+    u = rng.uniform(-300, 300, (n, 2))
+    z0 = rng.uniform(-1, 1, (2, 2))
+    y, v = sd.simulate_uniform(K, D, h, z0, u)
+    yy, vv = z0[0].copy(), z0[1].copy()
+    np.testing.assert_allclose([y[0], v[0]], [yy, vv], atol=1e-15)
+    for k in range(n - 1):
+        yy, vv = sd.step(K, D, h, yy, vv, u[k], u[k + 1])
+        np.testing.assert_allclose([y[k + 1], v[k + 1]], [yy, vv], atol=1e-12)
+    # the zero-state response operator is the same system started at rest
+    r = sd.response_operator(K, D, h, u)
+    y0, _ = sd.simulate_uniform(K, D, h, np.zeros((2, 2)), u)
+    np.testing.assert_allclose(r, y0, atol=1e-12)
