@@ -23,7 +23,7 @@ from typing import Any
 
 from pipeline.config import Graph, Node
 from pipeline.log import LogReader
-from pipeline.steps import provenance_for, run_step, step_module
+from pipeline.steps import extra_outputs, provenance_for, run_step, step_module
 from stages.errors import InputError
 
 
@@ -215,7 +215,9 @@ def run_graph(
                 except InputError as exc:
                     finish(NodeResult(node_id, "failed", summary=exc.line(), error=exc))
                     continue
-                if not force and cached_key(node.output) == prov.cache_key:
+                if (not force and cached_key(node.output) == prov.cache_key
+                        and all(p.exists() for p in extra_outputs(node.stage, node.output,
+                                                                  node.params))):
                     finish(NodeResult(node_id, "cached", time.perf_counter() - start))
                     continue
                 node.output.parent.mkdir(parents=True, exist_ok=True)

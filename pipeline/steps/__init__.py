@@ -4,7 +4,10 @@ Each stage has a module ``pipeline/steps/<stage>.py`` with ``STAGE``, ``DEFAULTS
 and its default, JSON types only), optionally ``FILE_PARAMS`` (names of parameters that name
 input files: they are hashed into the provenance and stored by file name only),
 ``extra_inputs(inputs, params) -> list of paths`` (files the step reads on its own, e.g. a label
-file found beside a recording: hashed like inputs, so editing one invalidates the cache), and
+file found beside a recording: hashed like inputs, so editing one invalidates the cache),
+``OUTPUT_PARAMS`` (parameters that only say where further outputs go, e.g. evaluate's report
+folder: kept out of the provenance, so they change no bytes), ``extra_outputs(output, params)``
+(those further files: a cached node must still have them), and
 ``run(inputs, output, params, provenance) -> summary line``. :func:`run_step` is the one way in,
 used by the CLI commands and the runner alike.
 """
@@ -62,7 +65,7 @@ def provenance_for(
     mod = step_module(stage)
     full = normalize_params(stage, params)
     files = list(inputs)
-    recorded = dict(full)
+    recorded = {k: v for k, v in full.items() if k not in getattr(mod, "OUTPUT_PARAMS", ())}
     for key in getattr(mod, "FILE_PARAMS", ()):
         value = full.get(key)
         if isinstance(value, str) and value and Path(value).is_file():
@@ -75,6 +78,14 @@ def provenance_for(
         if not Path(f).exists():  # a file, or a folder such as a ROS 2 bag
             raise InputError(os.fspath(f), "no such file")
     return Provenance.for_files(stage, recorded, files), full
+
+
+def extra_outputs(stage: str, output: str | os.PathLike[str], params: Mapping[str, Any]
+                  ) -> list[Path]:
+    """Files besides ``output`` that ``stage`` writes (the runner's cache checks them too)."""
+    mod = step_module(stage)
+    fn = getattr(mod, "extra_outputs", None)
+    return [] if fn is None else list(fn(Path(output), normalize_params(stage, params)))
 
 
 def run_step(

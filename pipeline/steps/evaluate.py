@@ -22,18 +22,32 @@ from pipeline.export import atomic_output
 from pipeline.log import LogReader, LogWriter
 from pipeline.messages import header, msgclass
 from pipeline.provenance import Provenance, sha256_file
+from stages.errors import InputError
 from stages.evaluate import Evaluation, Metric, Reproduction, Simulation, evaluate, report_html
 
 STAGE = "evaluate"
 DEFAULTS: dict[str, Any] = {"report": None, "figures": True, "title": "imitate report"}
+#: where the report goes is not part of what it says: kept out of the provenance
+OUTPUT_PARAMS = ("report",)
+
+
+def report_path(output: Path, params: dict[str, Any]) -> Path:
+    """``<report>/report.html``; the folder defaults to ``report`` beside the output log."""
+    folder = Path(params["report"]) if params.get("report") else output.parent / "report"
+    return folder / "report.html"
+
+
+def extra_outputs(output: Path, params: dict[str, Any]) -> list[Path]:
+    """The report: a cached evaluation must still have it."""
+    return [report_path(output, params)]
 
 
 def _item_name(path: Path, reader: LogReader) -> str:
+    """``<stage>:<file stem>`` (no folder names: the result must not depend on where the logs
+    are); made unique by :func:`collect` when two inputs share one."""
     prov = reader.provenance
     stage = prov.stage if prov is not None else "log"
-    parent = path.parent.name
-    stem = path.stem if parent in ("", stage, ".") else f"{parent}/{path.stem}"
-    return f"{stage}:{stem}"
+    return f"{stage}:{path.stem}"
 
 
 def _simulation(name: str, reader: LogReader) -> Simulation:
@@ -78,18 +92,20 @@ def _rollout(name: str, reader: LogReader, demos_by_sha: dict[str, Any]) -> Repr
 def collect(inputs: list[Path]) -> dict[str, Any]:
     """Read every input log into the in-memory objects :func:`stages.evaluate.evaluate` takes."""
     readers = [(p, LogReader(p)) for p in inputs]
+    names: list[str] = []
+    for p, r in readers:
+        name = _item_name(p, r)
+        names.append(name if name not in names else f"{name}#{len(names) + 1}")
     demos: dict[str, Any] = {}
     by_sha: dict[str, Any] = {}
-    reproductions, simulations, extra = [], [], []
+    reproductions, simulations = [], []
     generalization: dict[str, dict[str, float]] = {}
-    for path, reader in readers:
-        name = _item_name(path, reader)
+    for (path, reader), name in zip(readers, names, strict=True):
         if "/demo/pose" in reader.topics or "/demo/joints" in reader.topics:
             demo = read_demo(reader)
             demos[name] = demo
             by_sha[sha256_file(path)] = demo
-    for path, reader in readers:
-        name = _item_name(path, reader)
+    for (_, reader), name in zip(readers, names, strict=True):
         if "/dmp/rollout/pose" in reader.topics:
             reproductions.append(_rollout(name, reader, by_sha))
         if "/sim/ee_pose" in reader.topics:
@@ -99,7 +115,7 @@ def collect(inputs: list[Path]) -> dict[str, Any]:
         for method, values in loo.items():
             generalization[method] = {k: float(v) for k, v in values.items()}
     return {"demos": demos, "reproductions": reproductions, "simulations": simulations,
-            "generalization": generalization or None, "extra": extra}
+            "generalization": generalization or None}
 
 
 def _diagnostics(ev: Evaluation) -> Any:
@@ -127,15 +143,17 @@ def run(inputs: list[Path], output: Path, params: dict[str, Any], provenance: Pr
     """Evaluate ``inputs``; write ``/eval/metrics`` to ``output`` and the report."""
     got = collect(inputs)
     ev = evaluate(figures=bool(params["figures"]), **got)
-    report_dir = Path(params["report"]) if params["report"] else output.parent / "report"
+    report = report_path(output, params)
+    if report.parent.exists() and not report.parent.is_dir():
+        raise InputError(os.fspath(report.parent), "the report folder is a file")
+    names = ", ".join(sorted(p.name for p in inputs))
+    page = report_html(ev, params["title"], f"inputs: {names}")
+    # the report first: if it cannot be written, no log claims a finished evaluation
+    atomic_output(report, lambda p: p.write_text(page, encoding="utf-8"))
     with LogWriter(output, provenance) as log:
         log.write("/eval/metrics", "diagnostic_msgs/msg/DiagnosticArray", _diagnostics(ev), 0)
         log.add_info(failed=[f"{m.item} {m.name}" for m in ev.failed])
-    names = ", ".join(sorted(p.name for p in inputs))
-    page = report_html(ev, params["title"], f"inputs: {names}")
-    atomic_output(report_dir / "report.html",
-                  lambda p: p.write_text(page, encoding="utf-8"))
     judged = [m for m in ev.metrics if m.passed is not None]
     return (f"evaluate: {len(inputs)} logs, {len(ev.metrics)} metrics, "
             f"{len(judged) - len(ev.failed)}/{len(judged)} checks passed -> {output}, "
-            f"{os.fspath(report_dir / 'report.html')}")
+            f"{os.fspath(report)}")

@@ -15,7 +15,6 @@ THRESHOLDS: dict[str, tuple[str, float, str]] = {
     "simulation.tracking_rms_mm": ("<=", 5.0, "torque control tracks the DMP"),
     "simulation.max_joint_speed_ratio": ("<=", 1.0, "within the Jaco's joint speed limits"),
     "generalization.lwr_vs_best_baseline": ("<", 1.0, "LWR beats every baseline"),
-    "mirror.consistency_ratio": ("<=", 1.0, "mirroring adds no difference beyond repetition"),
 }
 
 
@@ -35,10 +34,13 @@ class Metric:
 
     @property
     def passed(self) -> bool | None:
-        """True/False against the threshold; None when there is none or the value is NaN."""
+        """True/False against the threshold; None when there is none. A value that is not a
+        finite number (a diverged simulation) fails its threshold."""
         rule = self.rule
-        if rule is None or not math.isfinite(self.value):
+        if rule is None:
             return None
+        if not math.isfinite(self.value):
+            return False
         op, limit, _ = rule
         return {"<=": self.value <= limit, "<": self.value < limit,
                 ">=": self.value >= limit, ">": self.value > limit}[op]

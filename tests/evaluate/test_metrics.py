@@ -104,3 +104,10 @@ def test_generalization_ratio() -> None:
     ev = evaluate(generalization=table, figures=False)
     ratio = next(m for m in ev.metrics if m.name == "generalization.lwr_vs_best_baseline")
     assert ratio.value == pytest.approx(0.5) and ratio.passed is True
+
+
+def test_a_nan_value_fails_its_threshold() -> None:
+    from stages.evaluate import Metric
+
+    assert Metric("sim", "simulation.tracking_rms_mm", float("nan")).passed is False
+    assert Metric("sim", "simulation.slip_mm", float("nan")).passed is None  # no threshold

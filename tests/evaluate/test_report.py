@@ -106,3 +106,32 @@ def test_bad_input_exit_2_and_no_output(tmp_path: Path) -> None:
     assert proc.returncode == 2
     assert proc.stderr.strip().startswith(f"imitate: error: {bad}: ")
     assert not out.exists() and not (tmp_path / "report").exists()
+
+
+def test_paths_do_not_change_the_output(logs: list[Path], tmp_path: Path,
+                                        monkeypatch: pytest.MonkeyPatch) -> None:
+    """Where the inputs and the report are named from changes no byte of the log or report."""
+    run_step("evaluate", logs, tmp_path / "a" / "eval.mcap",
+             {"report": str((tmp_path / "elsewhere").resolve())})
+    monkeypatch.chdir(logs[0].parent)
+    rel = [Path(p.name) for p in logs]
+    (tmp_path / "b").mkdir()
+    run_step("evaluate", rel, tmp_path / "b" / "eval.mcap", {"report": "../rep_b"})
+    a, b = tmp_path / "a" / "eval.mcap", tmp_path / "b" / "eval.mcap"
+    assert a.read_bytes() == b.read_bytes()
+    assert (tmp_path / "elsewhere" / "report.html").read_bytes() == \
+        (logs[0].parent.parent / "rep_b" / "report.html").read_bytes()
+    prov = LogReader(tmp_path / "a" / "eval.mcap").provenance
+    assert "report" not in prov.params
+
+
+def test_report_folder_that_is_a_file_leaves_nothing(logs: list[Path], tmp_path: Path) -> None:
+    blocker = tmp_path / "afile"
+    blocker.write_text("x")
+    out = tmp_path / "eval.mcap"
+    proc = subprocess.run([sys.executable, "-m", "pipeline.cli", "evaluate", str(logs[0]), "-o",
+                           str(out), "--report", str(blocker)], capture_output=True, text=True,
+                          cwd=ROOT)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert proc.stderr.strip() == f"imitate: error: {blocker}: the report folder is a file"
+    assert not out.exists()

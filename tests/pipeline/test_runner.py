@@ -204,3 +204,15 @@ def test_cli_run_bad_input_in_parallel_is_one_line(tmp_path: Path, recordings: P
     assert proc.stderr.strip().splitlines()[-1].startswith("imitate: error: ")
     assert str(bad) in proc.stderr
     assert sum(line.startswith("ran ") for line in proc.stdout.splitlines()) == 4
+
+
+def test_a_missing_report_reruns_evaluate(tmp_path: Path, recordings: Path) -> None:
+    cfg = _config(tmp_path, recordings, stages='["ingest", "evaluate"]')
+    graph = load_graph(cfg)
+    run_graph(graph)
+    report = graph.out / "report" / "report.html"
+    assert report.is_file()
+    report.unlink()
+    status = _status(run_graph(load_graph(cfg)))
+    assert status["evaluate"] == "ran" and report.is_file()
+    assert {v for k, v in status.items() if k != "evaluate"} == {"cached"}
