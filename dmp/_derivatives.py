@@ -20,7 +20,7 @@ from __future__ import annotations
 from functools import lru_cache
 
 import numpy as np
-from numpy.lib.stride_tricks import sliding_window_view
+from scipy.ndimage import correlate1d
 
 
 def local_polynomial(
@@ -65,13 +65,11 @@ def local_polynomial(
         delta = (t[-1] - t[0]) / (n - 1)
         ops = _uniform_operators(window, order, n_derivatives, float(delta))
         Yf = Y.reshape(n, -1)
-        win = sliding_window_view(Yf, window, axis=0)  # (n - window + 1, m, window)
         half = window // 2
         out = []
         for head, mid, tail in ops:
-            d = np.empty_like(Yf)
+            d = correlate1d(Yf, mid, axis=0, mode="nearest")  # interior: centered windows
             d[:half] = head @ Yf[:window]
-            d[half : n - half] = win @ mid
             d[n - half :] = tail @ Yf[n - window :]
             out.append(d.reshape(Y.shape))
         return out

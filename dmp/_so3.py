@@ -40,6 +40,12 @@ def quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Hamilton product ``a * b`` of (x, y, z, w) quaternions."""
     a = np.asarray(a, dtype=float)
     b = np.asarray(b, dtype=float)
+    if a.ndim == 1 and b.ndim > 1:  # one left factor: a * b = b @ L(a)^T, one product
+        x, y, z, w = a
+        return b @ np.array([[w, -z, y, x], [z, w, -x, y], [-y, x, w, z], [-x, -y, -z, w]]).T
+    if b.ndim == 1 and a.ndim > 1:  # one right factor: a * b = a @ R(b)^T
+        x, y, z, w = b
+        return a @ np.array([[w, z, -y, x], [-z, w, x, y], [y, -x, w, z], [-x, -y, -z, w]]).T
     ax, ay, az, aw = np.moveaxis(a, -1, 0)
     bx, by, bz, bw = np.moveaxis(b, -1, 0)
     return np.stack(

@@ -21,6 +21,7 @@ which is kept as the reference); both converge to the same continuous trajectory
 from __future__ import annotations
 
 import math
+from itertools import pairwise
 
 import numpy as np
 
@@ -48,9 +49,11 @@ def integrate_tangent(e0, eta0, F, h, az, bz):
     hh = 0.5 * h
     tan, sqrt = math.tan, math.sqrt
     pi2 = math.pi * math.pi
-    rec, rec_end = [], []
-    put, put_end = rec.extend, rec_end.extend  # flat lists: np.fromiter is 4x faster
-    for i in range(n):
+    rec = []
+    put = rec.extend  # one flat list: np.fromiter is 4x faster than rows of tuples
+    wrapped = {}  # step -> its end value before the switch to the other branch (rare)
+    # the loop runs over (f_i, f_{i+1}); r = J_r^-1(e) eta = -e' (signs folded)
+    for i, ((f0x, f0y, f0z), (f1x, f1y, f1z)) in enumerate(pairwise(Fl)):
         # stage 1 at (e, eta)
         t2 = ex * ex + ey * ey + ez * ez
         if t2 < 1e-4:
@@ -59,18 +62,15 @@ def integrate_tangent(e0, eta0, F, h, az, bz):
             th = 0.5 * sqrt(t2)
             c = (1.0 - th / tan(th)) / t2
         px, py, pz = ey * wz - ez * wy, ez * wx - ex * wz, ex * wy - ey * wx  # e x eta
-        d1x = -(wx + 0.5 * px + c * (ey * pz - ez * py))
-        d1y = -(wy + 0.5 * py + c * (ez * px - ex * pz))
-        d1z = -(wz + 0.5 * pz + c * (ex * py - ey * px))
-        f0 = Fl[i]
-        a1x = K * ex - az * wx + f0[0]
-        a1y = K * ey - az * wy + f0[1]
-        a1z = K * ez - az * wz + f0[2]
+        r1x = wx + 0.5 * px + c * (ey * pz - ez * py)
+        r1y = wy + 0.5 * py + c * (ez * px - ex * pz)
+        r1z = wz + 0.5 * pz + c * (ex * py - ey * px)
+        a1x = K * ex - az * wx + f0x
+        a1y = K * ey - az * wy + f0y
+        a1z = K * ez - az * wz + f0z
         put((ex, ey, ez, wx, wy, wz, a1x, a1y, a1z))
-        if i == n - 1:
-            break
         # stage 2 at the Euler predictor
-        qx, qy, qz = ex + h * d1x, ey + h * d1y, ez + h * d1z
+        qx, qy, qz = ex - h * r1x, ey - h * r1y, ez - h * r1z
         vx, vy, vz = wx + h * a1x, wy + h * a1y, wz + h * a1z
         t2 = qx * qx + qy * qy + qz * qz
         if t2 < 1e-4:
@@ -79,28 +79,33 @@ def integrate_tangent(e0, eta0, F, h, az, bz):
             th = 0.5 * sqrt(t2)
             c = (1.0 - th / tan(th)) / t2
         px, py, pz = qy * vz - qz * vy, qz * vx - qx * vz, qx * vy - qy * vx
-        d2x = -(vx + 0.5 * px + c * (qy * pz - qz * py))
-        d2y = -(vy + 0.5 * py + c * (qz * px - qx * pz))
-        d2z = -(vz + 0.5 * pz + c * (qx * py - qy * px))
         if t2 > pi2:  # the attractor acts on the shortest-arc error
             k = 1.0 - TWO_PI / sqrt(t2)
-            gx, gy, gz = qx * k, qy * k, qz * k
+            a2x = K * qx * k - az * vx + f1x
+            a2y = K * qy * k - az * vy + f1y
+            a2z = K * qz * k - az * vz + f1z
         else:
-            gx, gy, gz = qx, qy, qz
-        f1 = Fl[i + 1]
-        a2x = K * gx - az * vx + f1[0]
-        a2y = K * gy - az * vy + f1[1]
-        a2z = K * gz - az * vz + f1[2]
-        ex, ey, ez = ex + hh * (d1x + d2x), ey + hh * (d1y + d2y), ez + hh * (d1z + d2z)
+            a2x = K * qx - az * vx + f1x
+            a2y = K * qy - az * vy + f1y
+            a2z = K * qz - az * vz + f1z
+        ex -= hh * (r1x + vx + 0.5 * px + c * (qy * pz - qz * py))
+        ey -= hh * (r1y + vy + 0.5 * py + c * (qz * px - qx * pz))
+        ez -= hh * (r1z + vz + 0.5 * pz + c * (qx * py - qy * px))
         wx, wy, wz = wx + hh * (a1x + a2x), wy + hh * (a1y + a2y), wz + hh * (a1z + a2z)
-        put_end((ex, ey, ez))
         t2 = ex * ex + ey * ey + ez * ez
         if t2 > pi2:
+            wrapped[i] = (ex, ey, ez)
             k = 1.0 - TWO_PI / sqrt(t2)
             ex, ey, ez = ex * k, ey * k, ez * k
+    f0x, f0y, f0z = Fl[-1]
+    put((ex, ey, ez, wx, wy, wz, K * ex - az * wx + f0x, K * ey - az * wy + f0y,
+         K * ez - az * wz + f0z))
     out = np.fromiter(rec, float, len(rec)).reshape(n, 9)
-    e_end = np.fromiter(rec_end, float, len(rec_end)).reshape(n - 1, 3)
-    return out[:, 0:3], e_end, out[:, 3:6], out[:, 6:9]
+    e = out[:, 0:3]
+    e_end = e[1:].copy()
+    for i, v in wrapped.items():
+        e_end[i] = v
+    return e, e_end, out[:, 3:6], out[:, 6:9]
 
 
 def error_rate(e: np.ndarray, eta: np.ndarray) -> np.ndarray:
