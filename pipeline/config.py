@@ -73,14 +73,6 @@ class Graph:
         """The files a node reads: its own files, then its upstream nodes' outputs."""
         return [*node.files, *(self.nodes[u].output for u in node.upstream)]
 
-    def downstream(self, node_id: str) -> set[str]:
-        """Every node that depends on ``node_id``, directly or not."""
-        out: set[str] = set()
-        for n in self.nodes.values():
-            if node_id in n.upstream or out.intersection(n.upstream):
-                out.add(n.id)
-        return out
-
 
 def _expand(value: str, base: Path) -> Path:
     env = dict(os.environ)
@@ -90,6 +82,41 @@ def _expand(value: str, base: Path) -> Path:
         text = text.replace(f"${{{key}}}", val)
     path = Path(text)
     return Path(os.path.normpath(path if path.is_absolute() else base / path))
+
+
+def _numbers(value: Any, n: int | None) -> bool:
+    return (isinstance(value, list) and (n is None or len(value) == n)
+            and all(isinstance(v, int | float) and not isinstance(v, bool) for v in value))
+
+
+def _check_types(cfg: dict[str, Any], name: str) -> None:
+    """The shape of a config: tables where tables go, lists of numbers where those go."""
+    for key in ("pipeline", *STAGES):
+        if key in cfg and not isinstance(cfg[key], dict):
+            raise InputError(name, f"[{key}] must be a table, not {type(cfg[key]).__name__}")
+    meta = cfg.get("pipeline", {})
+    if "stages" in meta and not (isinstance(meta["stages"], list)
+                                 and all(isinstance(x, str) for x in meta["stages"])):
+        raise InputError(name, "[pipeline] stages must be a list of stage names")
+    demos = cfg.get("demo", [])
+    if not isinstance(demos, list) or not all(isinstance(d, dict) for d in demos):
+        raise InputError(name, "demo must be an array of tables ([[demo]])")
+    for i, demo in enumerate(demos):
+        for key in PER_DEMO:
+            if key in demo and not isinstance(demo[key], dict):
+                raise InputError(name, f"[[demo]] #{i + 1}: {key} must be a table of "
+                                       f"{key} parameters")
+        if "path" in demo and not isinstance(demo["path"], str):
+            raise InputError(name, f"[[demo]] #{i + 1}: path must be a string")
+        if "task" in demo and not _numbers(demo["task"], None):
+            raise InputError(name, f"[[demo]] #{i + 1}: task must be a list of numbers")
+    bottles = cfg.get("simulate", {}).get("bottles")
+    if bottles is not None and not (isinstance(bottles, list) and bottles
+                                    and all(_numbers(b, 2) for b in bottles)):
+        raise InputError(name, "[simulate] bottles must be a list of [x, y] positions")
+    offset = cfg.get("generalize", {}).get("query_offset")
+    if offset is not None and not _numbers(offset, 3):
+        raise InputError(name, "[generalize] query_offset must be three numbers [x, y, z]")
 
 
 def load_graph(config_path: str | os.PathLike[str], out: str | os.PathLike[str] | None = None
@@ -104,6 +131,7 @@ def load_graph(config_path: str | os.PathLike[str], out: str | os.PathLike[str] 
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise InputError(cfg_name, f"not valid TOML ({exc})") from None
     base = path.resolve().parent
+    _check_types(cfg, cfg_name)
     known = {"pipeline", "demo", *STAGES}
     unknown = sorted(set(cfg) - known)
     if unknown:
@@ -116,7 +144,7 @@ def load_graph(config_path: str | os.PathLike[str], out: str | os.PathLike[str] 
         raise InputError(cfg_name, f"unknown stage(s) {', '.join(bad)}")
     out_dir = Path(out) if out is not None else _expand(str(meta.get("out", "out")), base)
     demos = cfg.get("demo", [])
-    if not isinstance(demos, list) or not demos:
+    if not demos:
         raise InputError(cfg_name, "no [[demo]] entries")
     nodes: dict[str, Node] = {}
     names: set[str] = set()
@@ -137,10 +165,11 @@ def load_graph(config_path: str | os.PathLike[str], out: str | os.PathLike[str] 
             params = dict(cfg.get(stage, {}))
             if stage == "ingest":
                 params.update({k: v for k, v in demo.items() if k not in DEMO_KEYS})
+            params.update(demo.get(stage, {}))
+            if stage == "ingest":
                 for key in ("segments",):  # file parameters relative to the config
                     if isinstance(params.get(key), str) and params[key] not in ("auto", "none"):
                         params[key] = os.fspath(_expand(params[key], base))
-            params.update(demo.get(stage, {}))
             node = Node(f"{stage}:{name}", stage, params, out_dir / stage / f"{name}.mcap")
             if prev is None:
                 if stage != "ingest":

@@ -23,7 +23,13 @@ from typing import Any
 
 from pipeline.config import Graph, Node
 from pipeline.log import LogReader
-from pipeline.steps import extra_outputs, provenance_for, run_step, step_module
+from pipeline.steps import (
+    extra_outputs,
+    normalize_params,
+    provenance_for,
+    run_step,
+    step_module,
+)
 from stages.errors import InputError
 
 
@@ -178,10 +184,19 @@ def run_graph(
     Raises
     ------
     InputError
-        Before anything runs, when a stage of the graph is not implemented yet.
+        Before anything runs, when a stage of the graph is not implemented yet or a node's
+        parameters are wrong.
     """
     for stage in sorted({n.stage for n in graph.nodes.values()}):
         step_module(stage)  # NotImplementedStage stops the run before it starts
+    for node in graph.nodes.values():  # bad parameters stop it too, before anything runs
+        try:
+            normalize_params(node.stage, node.params)
+        except InputError as exc:
+            raise InputError(exc.path, f"{node.id}: {exc.message}") from None
+        except (TypeError, ValueError) as exc:
+            raise InputError(None, f"{node.id}: a parameter has a value of the wrong type "
+                                   f"({exc})") from None
     results: dict[str, NodeResult] = {}
     pending = dict(graph.nodes)
     running: dict[Any, tuple[Node, float]] = {}

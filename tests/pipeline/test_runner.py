@@ -140,6 +140,11 @@ def test_unimplemented_stage_stops_the_run_before_it_starts(
         ("[pipeline]\nstages=['ingest','fly']\n[[demo]]\npath='a.csv'\n", "unknown stage"),
         ("[[demo]]\npath='a.csv'\n[[demo]]\npath='a.csv'\n", "two demonstrations"),
         ("this is = not toml [", "not valid TOML"),
+        ("pipeline = 3\n[[demo]]\npath='a.csv'\n", "must be a table"),
+        ("[pipeline]\nstages='ingest'\n[[demo]]\npath='a.csv'\n", "list of stage names"),
+        ("[[demo]]\npath='a.csv'\nfit=5\n", "fit must be a table"),
+        ("[simulate]\nbottles=[0.5, 0.0]\n[[demo]]\npath='a.csv'\n", "list of \\[x, y\\]"),
+        ("[generalize]\nquery_offset=[1, 2]\n[[demo]]\npath='a.csv'\n", "three numbers"),
     ],
 )
 def test_bad_configs(tmp_path: Path, text: str, match: str) -> None:
@@ -216,3 +221,12 @@ def test_a_missing_report_reruns_evaluate(tmp_path: Path, recordings: Path) -> N
     status = _status(run_graph(load_graph(cfg)))
     assert status["evaluate"] == "ran" and report.is_file()
     assert {v for k, v in status.items() if k != "evaluate"} == {"cached"}
+
+
+def test_bad_parameter_values_stop_the_run_before_it_starts(tmp_path: Path,
+                                                            recordings: Path) -> None:
+    cfg = _config(tmp_path, recordings, stages='["ingest", "mirror"]')
+    cfg.write_text(cfg.read_text().replace('target_arm = "right"', 'target_arm = "middle"'))
+    with pytest.raises(InputError, match="mirror:"):
+        run_graph(load_graph(cfg))
+    assert not (tmp_path / "out").exists()
