@@ -1,4 +1,8 @@
-"""Integrating the orientation transformation system on SO(3) / S^3, with dense output.
+"""Reference integrator of the orientation transformation system on SO(3) / S^3.
+
+The DMP's rollout and closed-loop step use the tangent-space form (``dmp._so3_tangent``, faster:
+no exponential map in the loop); this RKMK-Heun integrator on the group is kept as the
+independent reference the tests compare it with (agreement O(H^2)).
 
 The system (``dmp._orientation_dmp``) ``eta' = a(R, eta, s)``, ``R' = [eta]x R`` is advanced by a
 second-order Runge-Kutta-Munthe-Kaas (Heun) step: every update of the rotation is an exponential
