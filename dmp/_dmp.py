@@ -239,7 +239,7 @@ class DMP:
         self
         """
         t, Y = self._check_demo(t, Y)
-        res = self.fit_batch(t, Y[None])
+        res = _weights.fit_batch(self, t, Y[None], checked=True)
         self.weights = res["weights"][0]
         self.y0, self.goal, self.yd0 = res["y0"][0], res["goal"][0], res["yd0"][0]
         self.duration = float(res["duration"][0])

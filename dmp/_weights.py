@@ -53,7 +53,8 @@ def clear_caches() -> None:
 
 
 def fit_batch(
-    model: Any, t: np.ndarray, Y: np.ndarray, durations: np.ndarray | None = None, chunk: int = 256
+    model: Any, t: np.ndarray, Y: np.ndarray, durations: np.ndarray | None = None, chunk: int = 256,
+    checked: bool = False,
 ) -> dict[str, np.ndarray]:
     """Fit many demonstrations that share this basis and sample count, vectorized.
 
@@ -68,6 +69,8 @@ def fit_batch(
         ``t[-1] - t[0]`` for all.
     chunk : int
         Demonstrations processed per block (bounds temporary memory).
+    checked : bool
+        The demonstrations were validated already (``DMP.fit``); skip the check.
 
     Returns
     -------
@@ -79,7 +82,8 @@ def fit_batch(
     Y = np.asarray(Y, dtype=float)
     if Y.ndim != 3 or Y.shape[1:] != (t.size, model.n_dims):
         raise ValueError(f"expected Y (B, {t.size}, {model.n_dims}), got {Y.shape}")
-    model._check_demo(t, Y[0])
+    if not checked:  # (DMP.fit has checked its one demonstration already)
+        model._check_demo(t, Y[0])
     B, n, d = Y.shape
     T0 = t[-1] - t[0]
     dur = np.full(B, T0) if durations is None else np.asarray(durations, dtype=float)
@@ -121,10 +125,13 @@ def fit_batch(
             extra = ydd + K * Yc + D * yd - K * g[:, None, :]
             if model.formulation == "hoffmann2009":
                 extra += K * x[None, :, None] * (g - y0c)[:, None, :]
-            with np.errstate(divide="ignore", invalid="ignore"):
-                F = extra / scale[:, None, :]
-            degenerate = ~np.isfinite(F).all(axis=1)  # (c, d): g == y0 with (g - y0) scaling
-            F = np.where(np.isfinite(F), F, 0.0)
+                F = extra / K  # scale is K: never degenerate
+                degenerate = np.zeros(scale.shape, dtype=bool)
+            else:
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    F = extra / scale[:, None, :]
+                degenerate = ~np.isfinite(F).all(axis=1)  # (c, d): g == y0, (g - y0) scaling
+                F = np.where(np.isfinite(F), F, 0.0)
             if model.method == "ridge":
                 Wc = dz["solve"](F)
             else:
