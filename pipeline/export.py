@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import os
-import tempfile
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -12,28 +10,11 @@ import numpy as np
 import pandas as pd
 from scipy.spatial.transform import Rotation
 
+from pipeline.atomic import atomic_output
 from pipeline.log import LogReader
 from stages.errors import InputError
 
 FORMATS = (".csv", ".npy")
-
-
-def atomic_output(path: str | os.PathLike[str], write: Callable[[Path], None]) -> None:
-    """Call ``write(tmp)`` on a temporary file next to ``path``, then rename it into place."""
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp" + target.suffix,
-                               dir=target.parent)
-    os.close(fd)
-    try:
-        write(Path(tmp))
-        with open(tmp, "rb+") as f:
-            os.fsync(f.fileno())
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def pose_matrices(position: np.ndarray, orientation: np.ndarray) -> np.ndarray:
@@ -67,7 +48,7 @@ def write_pose_table(out: str | os.PathLike[str], t: np.ndarray, position: np.nd
         arr = np.zeros(len(t), dtype=[("t", "<f8"), ("T", "<f8", (4, 4))])
         arr["t"] = t
         arr["T"] = pose_matrices(position, orientation)
-        atomic_output(out, lambda p: np.save(p, arr))
+        atomic_output(out, lambda p: _save_npy(p, arr))
         return
     write_table(out, pose_table(t, position, orientation, matrices))
 
@@ -79,7 +60,13 @@ def write_table(out: str | os.PathLike[str], table: pd.DataFrame) -> None:
         atomic_output(out, lambda p: table.to_csv(p, index=False, float_format="%.17g"))
     else:
         numeric = table.select_dtypes(include=[np.number])
-        atomic_output(out, lambda p: np.save(p, numeric.to_numpy(dtype=float)))
+        atomic_output(out, lambda p: _save_npy(p, numeric.to_numpy(dtype=float)))
+
+
+def _save_npy(path: Path, arr: np.ndarray) -> None:
+    """``np.save`` into exactly ``path`` (given a name, numpy would append ``.npy``)."""
+    with open(path, "wb") as f:
+        np.save(f, arr, allow_pickle=False)
 
 
 def _suffix(out: str | os.PathLike[str]) -> str:

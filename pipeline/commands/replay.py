@@ -8,6 +8,7 @@ from pathlib import Path
 
 import click
 
+from pipeline.atomic import atomic_bytes
 from pipeline.commands._common import echo_summary
 from stages.errors import InputError
 
@@ -121,7 +122,7 @@ def render_log(sim_path: str, gif: str, fps: float = 10.0, size: tuple[int, int]
     qpos[:, a:a + 3] = obj.position[keep]
     qpos[:, a + 3:a + 7] = obj.orientation[keep][:, [3, 0, 1, 2]]
     frames = render_states(scene, qpos, size)
-    Path(gif).write_bytes(gif_bytes(frames, fps))
+    atomic_bytes(gif, gif_bytes(frames, fps))
     return f"replay: {Path(sim_path).name}: {len(frames)} logged states drawn -> {gif}"
 
 

@@ -13,13 +13,12 @@ time (s), columns 1-16 the row-major 4x4 transform. Written atomically.
 from __future__ import annotations
 
 import io
-import os
-import tempfile
 from pathlib import Path
 
 import click
 import numpy as np
 
+from pipeline.atomic import atomic_bytes
 from pipeline.commands._common import echo_summary, parse_floats
 from stages.errors import InputError
 
@@ -57,19 +56,7 @@ def write_trajectory(path: Path, t: np.ndarray, H: np.ndarray) -> None:
         b = io.BytesIO()
         np.save(b, data, allow_pickle=False)
         payload = b.getvalue()
-    folder = path.parent if str(path.parent) else Path(".")
-    if not folder.is_dir():
-        raise InputError(str(path), "output folder does not exist")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=folder)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(payload)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    atomic_bytes(path, payload)
 
 
 @click.command("rollout")

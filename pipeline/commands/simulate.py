@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import os
-from pathlib import Path
 
 import click
 
+from pipeline.atomic import atomic_bytes
 from pipeline.commands._common import echo_summary, parse_floats
 from pipeline.steps import run_step
 
@@ -29,7 +29,7 @@ def write_gif_from_log(log_path: str | os.PathLike[str], gif: str | os.PathLike[
                          "--render, or use imitate replay --render)")
     frames = [np.asarray(Image.open(io.BytesIO(bytes(m.msg.data))).convert("RGB"))
               for m in reader.messages("/sim/camera/image")]
-    Path(gif).write_bytes(gif_bytes(frames, fps))
+    atomic_bytes(gif, gif_bytes(frames, fps))
     return len(frames)
 
 

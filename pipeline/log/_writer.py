@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 from types import TracebackType
@@ -12,6 +11,7 @@ from typing import Any
 import numpy as np
 from mcap.writer import CompressionType, Writer
 
+from pipeline.atomic import atomic_output
 from pipeline.log._layouts import joint_state_layout, pose_layout, scalar_layout, tf_layout
 from pipeline.messages import msgdef, typestore
 from pipeline.provenance import METADATA_NAME, Provenance, project_version
@@ -30,18 +30,6 @@ def _as_ns(t_ns: Any) -> np.ndarray:
 def seconds_to_ns(t: Any, start_ns: int = 0) -> np.ndarray:
     """Integer nanoseconds ``start_ns + round(t * 1e9)`` of times in seconds."""
     return int(start_ns) + np.rint(np.asarray(t, dtype=float) * 1e9).astype(np.int64)
-
-
-def _stale_temps(target: Path) -> None:
-    """Remove temp files of earlier writers of ``target`` whose process is gone."""
-    for tmp in target.parent.glob(f".{target.name}.*.tmp"):
-        try:
-            pid = int(tmp.name.rsplit(".", 2)[-2].split("-")[0])
-            os.kill(pid, 0)
-        except ProcessLookupError:
-            tmp.unlink(missing_ok=True)
-        except (ValueError, PermissionError, OSError):
-            continue
 
 
 def _as_payload_list(payloads: Sequence[bytes] | np.ndarray) -> Sequence[bytes | memoryview]:
@@ -211,37 +199,16 @@ class LogWriter:
 
     # -- finish --------------------------------------------------------------------------------
     def close(self) -> None:
-        """Write everything, fsync, and rename into place."""
+        """Write everything, fsync, rename into place (:func:`pipeline.atomic.atomic_output`)."""
         if self._closed:
             return
         self._closed = True
-        target = self.path
-        target.parent.mkdir(parents=True, exist_ok=True)
-        _stale_temps(target)
-        fd, tmp_name = tempfile.mkstemp(
-            prefix=f".{target.name}.{os.getpid()}-", suffix=".tmp", dir=target.parent
-        )
-        tmp = Path(tmp_name)
-        try:
-            with os.fdopen(fd, "wb") as stream:
+
+        def write(tmp: Path) -> None:
+            with open(tmp, "wb") as stream:
                 self._write_mcap(stream)
-                stream.flush()
-                os.fsync(stream.fileno())
-            umask = os.umask(0)
-            os.umask(umask)
-            os.chmod(tmp, 0o666 & ~umask)
-            os.replace(tmp, target)
-        except BaseException:
-            tmp.unlink(missing_ok=True)
-            raise
-        try:
-            dir_fd = os.open(target.parent, os.O_RDONLY)
-        except OSError:  # pragma: no cover - platforms without directory fds
-            return
-        try:
-            os.fsync(dir_fd)
-        finally:
-            os.close(dir_fd)
+
+        atomic_output(self.path, write)
 
     def _write_mcap(self, stream: Any) -> None:
         writer = Writer(stream, chunk_size=CHUNK_SIZE, compression=CompressionType.ZSTD)

@@ -17,8 +17,8 @@ from typing import Any
 
 import numpy as np
 
+from pipeline.atomic import atomic_output
 from pipeline.codecs.demo import read_demo
-from pipeline.export import atomic_output
 from pipeline.log import LogReader, LogWriter
 from pipeline.messages import header, msgclass
 from pipeline.provenance import Provenance, sha256_file

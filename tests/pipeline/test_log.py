@@ -204,3 +204,13 @@ def test_a_folder_input_is_hashed_by_its_files(tmp_path: Path) -> None:
     (bag / "bag_0.mcap").write_bytes(b"xyz")
     (bag / "bag_0.mcap").rename(bag / "bag_1.mcap")
     assert sha256_file(bag) != first
+
+
+def test_outputs_get_a_readable_mode_and_leave_no_temp(tmp_path: Path) -> None:
+    from pipeline.atomic import atomic_bytes
+
+    out = tmp_path / "deep" / "x.bin"
+    atomic_bytes(out, b"data")
+    assert out.read_bytes() == b"data"
+    assert (out.stat().st_mode & 0o777) == 0o644
+    assert [p.name for p in out.parent.iterdir()] == ["x.bin"]
