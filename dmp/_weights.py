@@ -170,7 +170,14 @@ def fit_batch(
 
 
 def design(model: Any, s: np.ndarray) -> dict[str, Any]:
-    """Everything of a fit that depends only on the grid and the basis (cached)."""
+    """Everything of a fit that depends only on the grid and the basis (cached).
+
+    A uniform grid is keyed by its size alone, so everything is computed on the canonical grid
+    ``k / (n - 1)``: the result must not depend on which of two uniform grids that differ by
+    rounding (1e-16) was seen first, or outputs would depend on what ran before in the process.
+    """
+    if is_uniform(s):
+        s = np.arange(s.size) / (s.size - 1)
     key = (
         model.method, model.K, model.D, model.alpha_x, model.regularization,
         model.centers.tobytes(), model.widths.tobytes(), s.size,

@@ -282,3 +282,26 @@ def test_rollouts_at_any_dt_sample_one_continuous_trajectory():
     # both on the same internal grid (h = 1/1000): the same numbers, to rounding
     np.testing.assert_allclose(coarse, fine[::10], atol=1e-13)
     assert np.abs(coarse - Y).max() < basis_tol(1.0, 2 * np.pi, 50)
+
+
+def test_fit_does_not_depend_on_what_was_fitted_before():
+    """Two uniform grids that differ by rounding share a cached design: the result of a fit
+    must be the same whichever came first (outputs must not depend on process history)."""
+    from dmp._weights import clear_caches
+
+    n = 300
+    t1 = np.linspace(0.0, 2.0, n)
+    t2 = t1.copy()
+    t2[1:-1:2] += 1e-13  # the same grid up to rounding: uniform to 1e-9, other floats
+    assert not np.array_equal(t1, t2)
+    Y = np.column_stack([np.sin(t1), np.cos(2 * t1)])
+
+    def fit(t):
+        return DMP(n_dims=2, n_basis=30).fit(t, Y).get_params()["weights"]
+
+    clear_caches()
+    fresh = fit(t2)
+    clear_caches()
+    fit(t1)
+    after = fit(t2)
+    np.testing.assert_array_equal(fresh, after)

@@ -86,9 +86,10 @@ def test_a_changed_input_file_reruns_its_chain_only(tmp_path: Path, recordings: 
 def test_parallel_jobs_give_identical_outputs(tmp_path: Path, recordings: Path) -> None:
     (tmp_path / "a").mkdir()
     (tmp_path / "b").mkdir()
-    serial = load_graph(_config(tmp_path / "a", recordings))
+    every = '["ingest", "mirror", "fit", "evaluate"]'
+    serial = load_graph(_config(tmp_path / "a", recordings, stages=every))
     run_graph(serial, jobs=1)
-    parallel = load_graph(_config(tmp_path / "b", recordings))
+    parallel = load_graph(_config(tmp_path / "b", recordings, stages=every))
     results = run_graph(parallel, jobs=2)
     assert set(_status(results).values()) == {"ran"}
     assert _outputs(serial) == _outputs(parallel)
