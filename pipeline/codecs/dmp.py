@@ -140,8 +140,15 @@ def read_models(reader: LogReader) -> list[Primitive]:
 
 
 def read_primitives(reader: LogReader) -> dict[str, CartesianDMP]:
-    """The Cartesian (pose) primitives by segment label, for the simulate stage."""
-    out = {p.label: p.model for p in read_models(reader) if isinstance(p.model, CartesianDMP)}
+    """The Cartesian (pose) primitives by segment label, for the simulate stage.
+
+    A label that names several segments (label files repeat ``*_part`` sub-segments) means its
+    first one, as everywhere else (``Demonstration.segment``, generalize).
+    """
+    out: dict[str, CartesianDMP] = {}
+    for p in read_models(reader):
+        if isinstance(p.model, CartesianDMP):
+            out.setdefault(p.label, p.model)
     if not out:
         raise InputError(reader.name, f"{TOPIC} holds no pose (position + orientation) primitive")
     return out
