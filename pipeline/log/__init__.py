@@ -12,7 +12,6 @@ from pipeline.log._reader import (
     Message,
     PoseSeries,
     TopicInfo,
-    stamp_ns,
 )
 from pipeline.log._writer import LogWriter, seconds_to_ns
 
@@ -24,5 +23,4 @@ __all__ = [
     "PoseSeries",
     "TopicInfo",
     "seconds_to_ns",
-    "stamp_ns",
 ]

@@ -24,7 +24,7 @@ from mcap.reader import make_reader
 from rosbags.typesys import get_types_from_msg, get_typestore
 
 from pipeline.log._layouts import joint_state_layout, pose_layout, scalar_layout
-from pipeline.messages import STORE, time_ns, typestore
+from pipeline.messages import STORE, typestore
 from pipeline.provenance import METADATA_NAME, Provenance
 from stages.errors import InputError
 
@@ -317,8 +317,3 @@ class LogReader:
             r[0] = min(r[0], t)
             r[1] = max(r[1], t)
         return {k: (v[0], v[1]) for k, v in ranges.items()}
-
-
-def stamp_ns(msg: Any) -> int:
-    """Header stamp of a message in nanoseconds."""
-    return time_ns(msg.header.stamp)

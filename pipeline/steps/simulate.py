@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from pipeline.log import LogReader, LogWriter
+from pipeline.log import LogReader, LogWriter, seconds_to_ns
 from pipeline.messages import header, msgclass
 from pipeline.provenance import Provenance
 from stages.errors import InputError
@@ -124,13 +124,9 @@ def read_primitives(path: Path) -> dict[str, Any]:
     return dmp_codec.read_primitives(reader)
 
 
-def _ns(t: np.ndarray) -> np.ndarray:
-    return np.round(np.asarray(t) * 1e9).astype(np.int64)
-
-
 def write_log(log: LogWriter, r: Any) -> None:
     """Write a :class:`stages.simulate.SimResult` to the simulate topics."""
-    t = _ns(r.t)
+    t = seconds_to_ns(r.t)
     log.write_joint_states("/sim/joint_states", t, r.joint_names, r.q, r.qd, r.effort,
                            frame_id=FRAME)
     log.write_poses("/sim/ee_pose", t, r.ee_position, r.ee_orientation, FRAME)
@@ -151,7 +147,7 @@ def write_log(log: LogWriter, r: Any) -> None:
         from stages.simulate._render import jpeg_bytes
 
         Img = msgclass("sensor_msgs/msg/CompressedImage")
-        for ti, frame in zip(_ns(np.asarray(r.frame_times)), r.frames, strict=True):
+        for ti, frame in zip(seconds_to_ns(np.asarray(r.frame_times)), r.frames, strict=True):
             data = np.frombuffer(jpeg_bytes(frame), dtype=np.uint8)
             log.write("/sim/camera/image", "sensor_msgs/msg/CompressedImage",
                       Img(header=header(int(ti), "side_camera"), format="jpeg", data=data),
@@ -164,7 +160,7 @@ def _trajectory(r: Any) -> Any:
     Dur = msgclass("builtin_interfaces/msg/Duration")
     empty = np.zeros(0)
     points = []
-    for ti, q, qd in zip(_ns(r.t), r.q_ref, r.qd_ref, strict=True):
+    for ti, q, qd in zip(seconds_to_ns(r.t), r.q_ref, r.qd_ref, strict=True):
         sec, nsec = divmod(int(ti), 1_000_000_000)
         points.append(Point(positions=np.asarray(q, float), velocities=np.asarray(qd, float),
                             accelerations=empty, effort=empty,
@@ -184,7 +180,7 @@ def _diagnostics(r: Any) -> Any:
            f"held {m['held_duration_s']:.2f} s, tracking RMS {m['tracking_rms_mm']:.2f} mm")
     status = Status(level=0 if ok else 1, name="simulate/grasp_and_lift", message=msg,
                     hardware_id="jaco", values=values)
-    return Arr(header=header(_ns(r.t)[-1], FRAME), status=[status])
+    return Arr(header=header(seconds_to_ns(r.t)[-1], FRAME), status=[status])
 
 
 def _robot_layout(n_chain: int, radius: float, height: float) -> Any:

@@ -44,6 +44,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dmp._so3 import quat_mul
+
 HAND_FLIPS = ("conjugate", "x", "y", "z")
 _AXES = {"x": 0, "y": 1, "z": 2}
 
@@ -104,22 +106,8 @@ def reflect_points(points: np.ndarray, plane: Plane) -> np.ndarray:
     return p - 2.0 * dist[..., None] * plane.normal
 
 
-def quat_multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Hamilton product of quaternions in (x, y, z, w) order, broadcasting over leading axes."""
-    a = np.asarray(a, dtype=float)
-    b = np.asarray(b, dtype=float)
-    ax, ay, az, aw = np.moveaxis(a, -1, 0)
-    bx, by, bz, bw = np.moveaxis(b, -1, 0)
-    return np.stack(
-        [
-            aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw,
-            aw * bw - ax * bx - ay * by - az * bz,
-        ],
-        axis=-1,
-    )
-
+#: Hamilton product of (x, y, z, w) quaternions (one implementation: dmp._so3)
+quat_multiply = quat_mul
 
 def _pure(v: np.ndarray) -> np.ndarray:
     return np.array([v[0], v[1], v[2], 0.0])
