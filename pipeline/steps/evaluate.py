@@ -149,7 +149,10 @@ def run(inputs: list[Path], output: Path, params: dict[str, Any], provenance: Pr
     names = ", ".join(sorted(p.name for p in inputs))
     page = report_html(ev, params["title"], f"inputs: {names}")
     # the report first: if it cannot be written, no log claims a finished evaluation
-    atomic_output(report, lambda p: p.write_text(page, encoding="utf-8"))
+    try:
+        atomic_output(report, lambda p: p.write_text(page, encoding="utf-8"))
+    except OSError as exc:
+        raise InputError(os.fspath(report), f"cannot write the report ({exc.strerror})") from None
     with LogWriter(output, provenance) as log:
         log.write("/eval/metrics", "diagnostic_msgs/msg/DiagnosticArray", _diagnostics(ev), 0)
         log.add_info(failed=[f"{m.item} {m.name}" for m in ev.failed])
