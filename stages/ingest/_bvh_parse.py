@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from stages.errors import InputError
+from stages.ingest._checks import read_text
 
 __all__ = ["POSITION_CHANNELS", "ROTATION_CHANNELS", "BvhSkeleton", "parse_bvh"]
 
@@ -151,19 +152,7 @@ def parse_bvh(path: str | os.PathLike[str]) -> BvhSkeleton:
         On anything that is not a complete, consistent BVH file.
     """
     shown = os.fspath(path)
-    try:
-        with open(path, "rb") as f:
-            raw = f.read()
-    except OSError as err:
-        raise InputError(shown, f"cannot read: {err.strerror or err}") from None
-    if not raw.strip():
-        raise InputError(shown, "empty file")
-    if b"\x00" in raw:
-        raise InputError(shown, "not a BVH file (binary data)")
-    try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError:
-        raise InputError(shown, "not a BVH file (not text)") from None
+    text = read_text(path, "BVH")
     lines = text.splitlines()
     first = next((i for i, s in enumerate(lines) if s.strip()), 0)
     if lines[first].strip().upper() != "HIERARCHY":

@@ -16,8 +16,11 @@ import pandas as pd
 from stages.errors import InputError
 
 
-def read_text(path: str | os.PathLike[str]) -> str:
+def read_text(path: str | os.PathLike[str], kind: str | None = None) -> str:
     """The whole file as text (UTF-8, a leading BOM dropped).
+
+    ``kind`` (e.g. ``"BVH"``) names the expected format in the message for bytes that are not
+    text: "not a BVH file (binary data)".
 
     Raises
     ------
@@ -35,11 +38,14 @@ def read_text(path: str | os.PathLike[str]) -> str:
     if not data.strip():
         raise InputError(path, "empty file")
     if b"\x00" in data:
-        raise InputError(path, "binary data where text was expected")
+        what = f"not a {kind} file (binary data)" if kind else "binary data where text was expected"
+        raise InputError(path, what)
     try:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as e:
-        raise InputError(path, f"not UTF-8 text (byte {e.start})") from None
+        what = f"not a {kind} file (not UTF-8 text, byte {e.start})" if kind else \
+            f"not UTF-8 text (byte {e.start})"
+        raise InputError(path, what) from None
 
 
 def parse_table(

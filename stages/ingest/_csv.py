@@ -34,6 +34,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from stages.errors import InputError
+from stages.ingest._checks import read_text
 from stages.ingest._raw import PoseRecording
 
 __all__ = ["read_csv", "sniff_csv"]
@@ -120,19 +121,7 @@ def _joint_list(joints: str | Sequence[str] | None) -> list[str] | None:
 
 
 def _read_table(path: str) -> tuple[list[str], list[tuple[int, list[str]]]]:
-    try:
-        with open(path, "rb") as f:
-            raw = f.read()
-    except OSError as err:
-        raise InputError(path, f"cannot read: {err.strerror or err}") from None
-    if not raw.strip():
-        raise InputError(path, "empty file")
-    if b"\x00" in raw:
-        raise InputError(path, "not a CSV file (binary data)")
-    try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError:
-        raise InputError(path, "not a CSV file (not UTF-8 text)") from None
+    text = read_text(path, "CSV")
     lines = text.splitlines()
     at = next((i for i, s in enumerate(lines) if s.strip()), None)
     if at is None:
