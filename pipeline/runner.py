@@ -44,7 +44,8 @@ class NodeResult:
     error: BaseException | None = None
 
 
-def _execute(stage: str, inputs: list[str], output: str, params: dict[str, Any]
+def _execute(stage: str, inputs: list[str], output: str, params: dict[str, Any],
+             prepared: tuple[Any, dict[str, Any]] | None = None
              ) -> tuple[str, InputError | None]:
     """Run one node (in a worker process or a Dask worker).
 
@@ -52,7 +53,7 @@ def _execute(stage: str, inputs: list[str], output: str, params: dict[str, Any]
     exception, so executors do not log a traceback for what is the user's input, not a bug.
     """
     try:
-        return run_step(stage, inputs, output, params), None
+        return run_step(stage, inputs, output, params, prepared), None
     except InputError as exc:
         return "", exc
 
@@ -226,7 +227,8 @@ def run_graph(
                 inputs = graph.inputs_of(node)
                 start = time.perf_counter()
                 try:
-                    prov, _ = provenance_for(node.stage, inputs, node.params)
+                    prepared = provenance_for(node.stage, inputs, node.params)
+                    prov = prepared[0]
                 except InputError as exc:
                     finish(NodeResult(node_id, "failed", summary=exc.line(), error=exc))
                     continue
@@ -237,7 +239,7 @@ def run_graph(
                     continue
                 node.output.parent.mkdir(parents=True, exist_ok=True)
                 fut = ex.submit(_execute, node.stage, [os.fspath(p) for p in inputs],
-                                os.fspath(node.output), node.params)
+                                os.fspath(node.output), node.params, prepared)
                 running[fut] = (node, start)
             if not running:
                 continue

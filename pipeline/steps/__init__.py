@@ -93,8 +93,13 @@ def run_step(
     inputs: Sequence[str | os.PathLike[str]],
     output: str | os.PathLike[str],
     params: Mapping[str, Any] | None = None,
+    prepared: tuple[Provenance, dict[str, Any]] | None = None,
 ) -> str:
-    """Run ``stage`` on ``inputs`` into ``output``; returns the stage's summary line."""
-    prov, full = provenance_for(stage, inputs, params or {})
+    """Run ``stage`` on ``inputs`` into ``output``; returns the stage's summary line.
+
+    ``prepared`` is what :func:`provenance_for` returned for the same arguments (the runner
+    computes it for its cache check; passing it on spares hashing every input again).
+    """
+    prov, full = prepared if prepared is not None else provenance_for(stage, inputs, params or {})
     mod = step_module(stage)
     return mod.run([Path(p) for p in inputs], Path(output), full, prov)
