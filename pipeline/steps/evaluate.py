@@ -21,7 +21,7 @@ from pipeline.atomic import atomic_output
 from pipeline.codecs.demo import read_demo
 from pipeline.log import LogReader, LogWriter
 from pipeline.messages import header, msgclass
-from pipeline.provenance import Provenance, sha256_file
+from pipeline.provenance import Provenance
 from stages.errors import InputError
 from stages.evaluate import Evaluation, Metric, Reproduction, Simulation, evaluate, report_html
 
@@ -89,8 +89,9 @@ def _rollout(name: str, reader: LogReader, demos_by_sha: dict[str, Any]) -> Repr
     return Reproduction(name, demo, t, ps.position, ps.orientation)
 
 
-def collect(inputs: list[Path]) -> dict[str, Any]:
-    """Read every input log into the in-memory objects :func:`stages.evaluate.evaluate` takes."""
+def collect(inputs: list[Path], digests: list[str]) -> dict[str, Any]:
+    """Read every input log into the in-memory objects :func:`stages.evaluate.evaluate` takes
+    (``digests``: the inputs' sha256, in order, as the provenance holds them)."""
     readers = [(p, LogReader(p)) for p in inputs]
     names: list[str] = []
     for p, r in readers:
@@ -100,11 +101,11 @@ def collect(inputs: list[Path]) -> dict[str, Any]:
     by_sha: dict[str, Any] = {}
     reproductions, simulations = [], []
     generalization: dict[str, dict[str, float]] = {}
-    for (path, reader), name in zip(readers, names, strict=True):
+    for (_, reader), name, digest in zip(readers, names, digests, strict=True):
         if "/demo/pose" in reader.topics or "/demo/joints" in reader.topics:
             demo = read_demo(reader)
             demos[name] = demo
-            by_sha[sha256_file(path)] = demo
+            by_sha[digest] = demo
     for (_, reader), name in zip(readers, names, strict=True):
         if "/dmp/rollout/pose" in reader.topics:
             reproductions.append(_rollout(name, reader, by_sha))
@@ -141,7 +142,7 @@ def _diagnostics(ev: Evaluation) -> Any:
 
 def run(inputs: list[Path], output: Path, params: dict[str, Any], provenance: Provenance) -> str:
     """Evaluate ``inputs``; write ``/eval/metrics`` to ``output`` and the report."""
-    got = collect(inputs)
+    got = collect(inputs, [i["sha256"] for i in provenance.inputs[:len(inputs)]])
     ev = evaluate(figures=bool(params["figures"]), **got)
     report = report_path(output, params)
     if report.parent.exists() and not report.parent.is_dir():

@@ -36,7 +36,7 @@ from pipeline.codecs.dmp import read_models
 from pipeline.log import LogReader, LogWriter
 from pipeline.log._writer import seconds_to_ns
 from pipeline.messages import header, msgclass
-from pipeline.provenance import Provenance, sha256_file
+from pipeline.provenance import Provenance
 from stages.demonstration import Demonstration
 from stages.errors import InputError
 from stages.fit import Primitive
@@ -101,14 +101,16 @@ def _groups(fits: list, label: str) -> list[str]:
     return [g for g in GROUP_ORDER if all(g in h for h in have)]
 
 
-def _read_inputs(inputs: list[Path]) -> tuple[list[tuple[str, list[Primitive], Any]], dict]:
+def _read_inputs(inputs: list[Path], digests: list[str]
+                 ) -> tuple[list[tuple[str, list[Primitive], Any]], dict]:
+    """Fit logs, and demonstration logs by sha256 (``digests``: the provenance's, in order)."""
     fits, demos = [], {}
-    for path in inputs:
+    for path, digest in zip(inputs, digests, strict=True):
         r = LogReader(path)
         if "/dmp/model" in r.topics:
             fits.append((str(path), read_models(r), r.provenance))
         elif "/demo/pose" in r.topics or "/demo/joints" in r.topics:
-            demos[sha256_file(path)] = read_demo(r)
+            demos[digest] = read_demo(r)
         else:
             raise InputError(str(path), "neither a fit log (/dmp/model) nor a demonstration log")
     if len(fits) < 2:
@@ -201,7 +203,7 @@ def _loo(g_args: dict[str, Any], X: np.ndarray, params: list[dict], dt: float) -
 def run(inputs: list[Path], output: Path, params: dict[str, Any], provenance: Provenance) -> str:
     """Generalize the library of fit logs ``inputs`` to the queries; returns the summary line."""
     p = params
-    fits, demos = _read_inputs(inputs)
+    fits, demos = _read_inputs(inputs, [i["sha256"] for i in provenance.inputs[:len(inputs)]])
     if p["task_values"] and len(p["task_values"]) != len(fits):
         raise InputError(None, f"task_values has {len(p['task_values'])} rows for {len(fits)} "
                                "fit logs")
