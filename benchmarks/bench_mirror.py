@@ -32,7 +32,7 @@ import numpy as np
 from pipeline.datadir import data_dir
 from stages.ingest import ingest_file
 from stages.mirror import mirror
-from stages.mirror._symmetry import deviation_check, symmetry_check
+from stages.mirror._symmetry import axis_difference, deviation_check, symmetry_check
 
 SUBJECTS = ("ADL001", "ADL002")
 
@@ -81,6 +81,7 @@ def main() -> int:
         print(f"  body frame: STRN y {min(strn):+.1f} .. {max(strn):+.1f} mm over 10 trials; "
               f"LSHO1 y {min(half):.1f} .. {max(half):.1f} mm")  # fmt: skip
     deviation_table()
+    axis_table()
     return 0
 
 
@@ -114,6 +115,29 @@ def deviation_table(splits: int = 60) -> None:
             extra = f"  (fitted hand rotation {fit:.1f} deg)" if fit is not None else ""
             print(f"  {label:<28} {c[0] * 1e3:6.1f} {rep[0] * 1e3:6.1f} {q[0]:6.2f} {p95[0]:5.2f}"
                   f"   {c[1]:6.1f} {rep[1]:6.1f} {q[1]:6.2f} {p95[1]:5.2f}{extra}")  # fmt: skip
+
+
+def _at_mouth(demo) -> np.ndarray:
+    """Mean hand position while the hand is within 2 cm of its highest point (at the mouth)."""
+    z = demo.position[:, 2]
+    return demo.position[z > z.max() - 0.02].mean(axis=0)
+
+
+def axis_table() -> None:
+    """Where the since-onset difference lies, per body axis, and the lateral hand placement."""
+    print("\nper axis, motion since onset (axis_difference): gap of the mean trajectories, "
+          "mirrored left - right, beside the per-trial spread (mm); y = lateral")
+    print(f"  {'':<8} {'gap x':>6} {'y':>6} {'z':>6}   {'spread x':>8} {'y':>6} {'z':>6}"
+          f"   {'hand y (body frame): onset R / L':>32}   {'at the mouth R / L':>18}")
+    for subject in SUBJECTS:
+        rights = [mirror(d) for d in ingested(subject, "R")]
+        lefts = [mirror(d) for d in ingested(subject, "L")]
+        a = axis_difference(rights, lefts)
+        g, s = np.asarray(a["gap_m"]) * 1e3, np.asarray(a["spread_m"]) * 1e3
+        on = [np.mean([d.position[0, 1] for d in x]) * 1e3 for x in (rights, lefts)]
+        top = [np.mean([_at_mouth(d)[1] for d in x]) * 1e3 for x in (rights, lefts)]
+        print(f"  {subject:<8} {g[0]:6.1f} {g[1]:6.1f} {g[2]:6.1f}   {s[0]:8.1f} {s[1]:6.1f}"
+              f" {s[2]:6.1f}   {on[0]:23.0f} / {on[1]:6.0f}   {top[0]:11.0f} / {top[1]:4.0f}")
 
 
 if __name__ == "__main__":

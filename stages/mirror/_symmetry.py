@@ -36,6 +36,10 @@ spread. Which quantities are compared:
   ADL001_static, would calibrate C only if the two hands were held mirror-symmetrically in it;
   its C differs from the trials' fit by ~17 degrees, so it is not used.)
 
+:func:`axis_difference` says where a difference lies, per body axis: the gap between the two
+arms' mean trajectories beside the per-trial spread (on ue_adl ADL002 the whole excess is lateral,
+the pattern of a different hand placement, not of a plane error; see the function).
+
 The hand-frame flip convention is invisible in both (``M R F F R0^T M = M R R0^T M``, and the
 conjugate convention differs from the z flip by a constant rotation ``F M``); it is checked on the
 absolute orientation (162 degrees wrong vs 28 right on ue_adl).
@@ -238,3 +242,40 @@ def deviation_check(
                      for x in left], axis=0)  # fmt: skip
     out.update(cross=cross.tolist(), repetition=rep.tolist(), ratio=(cross / rep).tolist())
     return out
+
+
+def axis_difference(
+    rights: Sequence[Demonstration],
+    mirrored_lefts: Sequence[Demonstration],
+    n: int = 101,
+    relative: bool = True,
+) -> dict[str, Any]:
+    """Where a difference lies: per body axis, the mean trajectories' gap beside the spread.
+
+    With ``pbar_R(t)`` and ``pbar_L(t)`` the per-sample means of the (time-normalized, by default
+    since-onset) right and mirrored-left trials,
+
+        gap_k    = sqrt( mean_t (pbar_L,k(t) - pbar_R,k(t))^2 )
+        spread_k = sqrt( mean_{trials, t} (p_k(t) - pbar_k(t))^2 )     (both arms, own arm's mean)
+
+    for axes k = x (forward), y (left), z (up). A systematic difference on one axis shows as a
+    gap beyond that axis's spread; mirroring errors show on y (a plane) or on x and y together
+    (a yaw of the frame).
+
+    Returns
+    -------
+    dict
+        ``gap_m``, ``spread_m`` (3 floats each) and ``start_gap_m`` (mean left start minus mean
+        right start, 3 floats, in the absolute body frame).
+    """
+    r = [time_normalized(d, n)[0] for d in rights]
+    left = [time_normalized(d, n)[0] for d in mirrored_lefts]
+    start = np.mean([p[0] for p in left], axis=0) - np.mean([p[0] for p in r], axis=0)
+    if relative:
+        r, left = [p - p[0] for p in r], [p - p[0] for p in left]
+    mr, ml = np.mean(r, axis=0), np.mean(left, axis=0)
+    gap = np.sqrt(np.mean((ml - mr) ** 2, axis=0))
+    dev = np.concatenate([np.asarray(r) - mr, np.asarray(left) - ml])
+    spread = np.sqrt(np.mean(dev**2, axis=(0, 1)))
+    return {"gap_m": gap.tolist(), "spread_m": spread.tolist(), "start_gap_m": start.tolist()}
+

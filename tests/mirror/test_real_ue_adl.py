@@ -14,7 +14,7 @@ import pytest
 
 from stages.ingest import ingest_file
 from stages.mirror import mirror
-from stages.mirror._symmetry import deviation_check, symmetry_check
+from stages.mirror._symmetry import axis_difference, deviation_check, symmetry_check
 
 SUBJECTS = ("ADL001", "ADL002")
 
@@ -84,6 +84,26 @@ def test_goal_comparison_still_sees_mirroring_errors(drinking, subject: str) -> 
     assert 10.0 < deviation_check(rights, lefts, offset=True)["offset_deg"] < 40.0
 
 
+def test_where_the_difference_lies(drinking) -> None:
+    """Since onset, per body axis. Two samples of 5 trials from one distribution give a gap of
+    the means of about sqrt(1/5 + 1/5) = 0.63 spreads. ADL001: no axis beyond 1.5 spreads.
+    ADL002: the lateral (y) axis alone carries the difference, beyond 2 spreads (3x the null),
+    and its mirrored left hand starts more than 5 cm nearer the midline than its right hand.
+    That pattern is not one a reflection can make: a reflection is an isometry, so since onset
+    an offset of the plane cancels, and a yaw or roll of it rotates the motion, moving x or z
+    together with y; a gap on y alone is a smaller lateral excursion (the set-up)."""
+    out = {}
+    for subject in SUBJECTS:
+        rights = [mirror(d) for d in drinking[subject]["R"]]
+        lefts = [mirror(d) for d in drinking[subject]["L"]]
+        a = axis_difference(rights, lefts)
+        out[subject] = np.asarray(a["gap_m"]) / np.asarray(a["spread_m"]), a["start_gap_m"]
+    assert np.all(out["ADL001"][0] < 1.5), out
+    ratio, start_gap = out["ADL002"]
+    assert ratio[1] > 2.0 and ratio[0] < 1.5 and ratio[2] < 1.5, out
+    assert start_gap[1] > 0.05, out  # body frame y is left: the right arm's side is -y
+
+
 @pytest.mark.xfail(
     strict=True,
     reason="the mirrored left arm's motion since onset differs from the right's by more than "
@@ -91,7 +111,9 @@ def test_goal_comparison_still_sees_mirroring_errors(drinking, subject: str) -> 
     "chance: 95th percentile of random 5/5 splits 1.42, 1.17) and 1.88, 1.42 for ADL002 (above "
     "chance: 1.38, 1.23) (deviation_check, relative; absolute with the hand-cluster rotation "
     "fitted out: orientation 1.00 and 1.22, position 2.1 and 2.4 from the start placement; the "
-    "pairwise absolute comparison: 1.8-2.2; benchmarks/bench_mirror.py)",
+    "pairwise absolute comparison: 1.8-2.2). ADL002's excess is lateral only (y gap 44 mm vs 14 mm "
+    "spread; x, z within 1.2 spreads): its left hand starts 99 mm and reaches the mouth 42 mm "
+    "nearer the midline than its right (test_where_the_difference_lies, bench_mirror.py)",
 )
 @pytest.mark.parametrize("subject", SUBJECTS)
 def test_goal_mirroring_adds_no_difference(drinking, subject: str) -> None:

@@ -8,7 +8,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from stages.demonstration import Demonstration
-from stages.mirror._symmetry import deviation_check
+from stages.mirror._symmetry import axis_difference, deviation_check
 
 N = 11
 
@@ -59,3 +59,23 @@ def test_an_added_difference_shows():
     rng = np.random.default_rng(2)
     r = deviation_check(_trials(rng, 5), _trials(rng, 5, shift=(0.06, 0.0, 0.0)), n=N)
     assert r["ratio"][0] > 2.0  # a 6 cm offset against ~2 cm trial-to-trial spread
+
+
+def test_axis_difference_locates_a_lateral_gap_exactly():
+    """Noise-free trials: the left ones start 0.1 m further left and move a * t further left.
+    Since onset the gap is a * rms(u) on y alone (u the 101 phases), the spread is 0, and the
+    start gap is the 0.1 m offset; in absolute terms the y gap is rms(0.1 + a u)."""
+    t = np.linspace(0.0, 1.0, N)
+    a = 0.04
+    base = np.outer(t, [0.3, 0.1, 0.2])
+    q = Rotation.identity(N).as_quat()
+    rights = [Demonstration(t=t, position=base, orientation=q) for _ in range(3)]
+    shifted = base + np.outer(t, [0.0, a, 0.0]) + [0.0, 0.1, 0.0]
+    lefts = [Demonstration(t=t, position=shifted, orientation=q) for _ in range(3)]
+    u = np.linspace(0.0, 1.0, 101)
+    rel = axis_difference(rights, lefts)
+    np.testing.assert_allclose(rel["gap_m"], [0.0, a * np.sqrt(np.mean(u**2)), 0.0], atol=1e-12)
+    np.testing.assert_allclose(rel["spread_m"], 0.0, atol=1e-12)
+    np.testing.assert_allclose(rel["start_gap_m"], [0.0, 0.1, 0.0], atol=1e-12)
+    absolute = axis_difference(rights, lefts, relative=False)
+    assert np.isclose(absolute["gap_m"][1], np.sqrt(np.mean((0.1 + a * u) ** 2)), atol=1e-12)
