@@ -24,6 +24,9 @@ from pipeline.steps import run_step
 @click.option("--task-segment", default="", metavar="LABEL",
               help="Take every segment's task parameter from this segment (e.g. the reach's "
               "hand_end: where the cup was grasped); default: each segment its own.")
+@click.option("--absolute-goal", "absolute_goal", multiple=True, metavar="LABEL",
+              help="Segment whose goal stays put when the task position moves (repeatable; "
+              "e.g. the transport to the mouth); default: every goal moves with it.")
 @click.option("--segment", "segments", multiple=True, metavar="LABEL",
               help="Segment to generalize (repeatable); default: every label the fit logs share.")
 @click.option("--method", default="lwr", show_default=True,
@@ -34,8 +37,9 @@ from pipeline.steps import run_step
 @click.option("--loo/--no-loo", default=True, show_default=True,
               help="Leave-one-out errors of LWR and the baselines into the provenance.")
 def command(inputs: tuple[str, ...], output: str, queries: tuple[str, ...],
-            query_from: str | None, task: str, task_segment: str, segments: tuple[str, ...],
-            method: str, dt: float, loo: bool) -> None:
+            query_from: str | None, task: str, task_segment: str,
+            absolute_goal: tuple[str, ...], segments: tuple[str, ...], method: str, dt: float,
+            loo: bool) -> None:
     """Generalize the DMPs of FIT.mcap... (one per demonstration) to new task parameters.
 
     Locally weighted regression (Ude et al. 2010) from each demonstration's task parameter to
@@ -47,6 +51,7 @@ def command(inputs: tuple[str, ...], output: str, queries: tuple[str, ...],
         "query_from": query_from or "",
         "task": task,
         "task_segment": task_segment,
+        "absolute_goal": list(absolute_goal),
         "segments": list(segments),
         "method": method,
         "dt": dt,

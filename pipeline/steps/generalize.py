@@ -9,9 +9,12 @@ list per fit log, in input order) replaces the task parameter by values from the
 
 For every segment label the fit logs share (or those in ``segments``), the pose (else position)
 primitives form a library; :class:`stages.generalize.Generalizer` maps the task parameter to the
-DMP parameters.  Queries: ``queries`` (task parameters; the start pose is then that of the
-library demonstration nearest in task space) and ``query_from`` (a demonstration log: the task
-parameter and the start pose at the first frame of each segment).  The first segment starts at
+DMP parameters; a pose/position goal is regressed relative to the task position (it moves with
+the object), except for the segments in ``absolute_goal``, whose goal is a place of its own (a
+transport to the mouth: the mouth does not move with the cup).  Queries: ``queries`` (task
+parameters; the start pose is then that of the library demonstration nearest in task space) and
+``query_from`` (a demonstration log: the task parameter and the start pose at the first frame of
+each segment).  The first segment starts at
 the query's start, each further one where the previous rollout ended.
 
 Output topics: ``/lwr/model`` (``imitate_msgs/msg/LWR``, one per segment), and per query the
@@ -28,15 +31,12 @@ from typing import Any
 
 import numpy as np
 
-from dmp import CartesianDMP, OrientationDMP
 from pipeline.codecs.demo import read_demo
-from pipeline.codecs.dmp import MSGTYPE as DMP_MSGTYPE
-from pipeline.codecs.dmp import encode as encode_dmp
 from pipeline.codecs.dmp import read_models
 from pipeline.log import LogReader, LogWriter
-from pipeline.log._writer import seconds_to_ns
 from pipeline.messages import header, msgclass
 from pipeline.provenance import Provenance
+from pipeline.steps import _queries as _q
 from stages.demonstration import Demonstration
 from stages.errors import InputError
 from stages.fit import Primitive
@@ -50,6 +50,7 @@ DEFAULTS: dict[str, Any] = {
     "segments": [],            # labels to generalize; empty: every label all fit logs share
     "task": "object_start",    # task parameter kinds joined by "+" (stages/generalize/_task.py)
     "task_segment": "",        # label whose task parameter every segment uses ("": its own)
+    "absolute_goal": [],       # labels whose goal stays put when the task position moves
     "task_values": [],         # one list of numbers per fit log (config); replaces "task"
     "queries": [],             # task parameters of the queries, [[x, y, z], ...]
     "query_from": "",          # a demonstration log: task parameter + start pose per segment
@@ -78,8 +79,11 @@ def check_params(p: dict[str, Any]) -> dict[str, Any]:
                 isinstance(r, list) and r and all(isinstance(v, int | float) for v in r)
                 for r in rows):
             raise InputError(None, f"{name} must be a list of lists of numbers")
-    if isinstance(p["segments"], str):
-        p["segments"] = [s for s in p["segments"].split(",") if s]
+    for name in ("segments", "absolute_goal"):
+        if isinstance(p[name], str):
+            p[name] = [s for s in p[name].split(",") if s]
+        if not (isinstance(p[name], list) and all(isinstance(s, str) for s in p[name])):
+            raise InputError(None, f"{name} must be a list of segment labels")
     return p
 
 
@@ -190,12 +194,13 @@ def _lwr_msg(g: Generalizer, label: str, group: str, p: dict[str, Any], sources:
     )
 
 
-def _loo(g_args: dict[str, Any], X: np.ndarray, params: list[dict], dt: float) -> dict:
+def _loo(g_args: dict[str, Any], X: np.ndarray, params: list[dict], dt: float,
+         relative_goal: bool | None = None) -> dict:
     demos = []
     for x, q in zip(X, params, strict=True):
         t, P, _ = rollout(q, dt)
         demos.append(Demo(task=x, params=q, start=_start(q), t=t, position=P))
-    r = leave_one_out(demos, dt=dt, **g_args)
+    r = leave_one_out(demos, dt=dt, relative_goal=relative_goal, **g_args)
     return {m: {"path_error_m": float(e[:, 0].mean()), "goal_error_m": float(e[:, 1].mean()),
                 "duration_error_s": float(e[:, 2].mean())} for m, e in r.items()}
 
@@ -208,6 +213,10 @@ def run(inputs: list[Path], output: Path, params: dict[str, Any], provenance: Pr
         raise InputError(None, f"task_values has {len(p['task_values'])} rows for {len(fits)} "
                                "fit logs")
     labels = _labels(fits, list(p["segments"]))
+    for label in p["absolute_goal"]:
+        if label not in labels:
+            raise InputError(None, f"absolute_goal: {label!r} is not a generalized segment "
+                             f"({', '.join(labels)})")
     qdemo = read_demo(LogReader(p["query_from"])) if p["query_from"] else None
     if not p["queries"] and qdemo is None:
         raise InputError(None, "no query: give --query X,Y,Z or --query-from RECORDING.mcap")
@@ -235,21 +244,21 @@ def run(inputs: list[Path], output: Path, params: dict[str, Any], provenance: Pr
         for group in _groups(fits, label):
             prims = [_primitive(ps, label, (group,)) for _, ps, _ in fits]
             lib = [q.model.get_params() for q in prims]
+            relative = group in ("pose", "position") and label not in p["absolute_goal"]
             try:
-                g = Generalizer(method=p["method"], relative_goal=group in ("pose", "position"),
-                                **g_args).fit(X, lib)
+                g = Generalizer(method=p["method"], relative_goal=relative, **g_args).fit(X, lib)
             except ValueError as exc:
                 raise InputError(None, f"segment {label!r} ({group}): {exc}") from None
             models[(label, group)] = (g, prims, X, lib)
             lwr_msgs.append(_lwr_msg(g, label, group, p, sources, prims[0].frame_id))
             if p["loo"] and len(lib) >= 3 and group in ("pose", "position"):
-                loo_all[label] = _loo(g_args, X, lib, p["dt"])
-    queries = _queries(p, qdemo, labels, models)
+                loo_all[label] = _loo(g_args, X, lib, p["dt"], relative)
+    queries = _q.queries(p, qdemo, labels, models)
     with LogWriter(output, provenance) as log:
         for m in lwr_msgs:
             log.write("/lwr/model", LWR_MSGTYPE, m, 0)
         for k, (xs, start, t0_ns) in enumerate(queries):
-            _write_query(log, "" if k == 0 else f"/query_{k}", labels, models, xs, start, t0_ns,
+            _q.write_query(log, "" if k == 0 else f"/query_{k}", labels, models, xs, start, t0_ns,
                          p["dt"])
         info: dict[str, Any] = {"segments": labels, "n_demos": len(fits),
                                 "queries": len(queries)}
@@ -276,130 +285,3 @@ def _mean_loo(loo_all: dict[str, dict]) -> dict[str, dict[str, float]]:
     methods = next(iter(loo_all.values())).keys()
     return {m: {k: float(np.mean([v[m][k] for v in loo_all.values()]))
                 for k in ("path_error_m", "goal_error_m", "duration_error_s")} for m in methods}
-
-
-def _query_start(seg: Demonstration) -> dict[str, dict[str, np.ndarray]]:
-    """Start entries per DOF group at the first frame of a recording's segment."""
-    out: dict[str, dict[str, np.ndarray]] = {}
-    if seg.position is not None:
-        p0, q0 = seg.position[0].copy(), seg.orientation[0].copy()
-        out["pose"] = {"y0": p0, "q0": q0}
-        out["position"] = {"y0": p0}
-        out["orientation"] = {"q0": q0}
-    if seg.aperture is not None and np.isfinite(seg.aperture[0]):
-        out["aperture"] = {"y0": np.array([float(seg.aperture[0])])}
-    if seg.joints is not None:
-        out["joints"] = {"y0": np.asarray(seg.joints[0], float).copy()}
-    return out
-
-
-def _queries(p: dict[str, Any], qdemo: Demonstration | None, labels: list[str],
-             models: dict) -> list[tuple[dict[str, np.ndarray], dict, int]]:
-    out = []
-    d = next(iter(models.values()))[2].shape[1]
-    for q in p["queries"]:
-        x = np.asarray(q, dtype=float)
-        if x.size != d:
-            raise InputError(None, f"query {q}: {x.size} values, the task parameter has {d}")
-        out.append(({lab: x for lab in labels}, {}, 0))
-    if qdemo is not None:
-        xs, start, t0 = {}, {}, int(qdemo.start_time_ns)
-        def part(lab: str) -> Demonstration:
-            if not qdemo.segments:
-                return qdemo
-            try:
-                return qdemo.segment(lab)
-            except KeyError:
-                raise InputError(p["query_from"], f"no segment {lab!r} (has "
-                                 f"{', '.join(s.label for s in qdemo.segments)})") from None
-
-        for i, lab in enumerate(labels):
-            seg = part(lab)
-            xs[lab] = task_parameter(part(p["task_segment"] or lab), p["task"])
-            if i == 0:
-                start = _query_start(seg)
-                t0 = int(qdemo.start_time_ns) + round(float(seg.t[0]) * 1e9)
-        out.append((xs, start, t0))
-    return out
-
-
-def _play(model: Any, dt: float) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-    """Rollout of a model: t and its end state as start entries (+ the arrays to log)."""
-    if isinstance(model, CartesianDMP):
-        t, P, Q = model.rollout(dt=dt)
-        return t, {"P": P, "Q": Q, "y0": P[-1].copy(), "q0": Q[-1].copy()}
-    if isinstance(model, OrientationDMP):
-        t, Q = model.rollout(dt=dt)
-        return t, {"Q": Q, "q0": Q[-1].copy()}
-    t, Y = model.rollout(dt=dt)
-    return t, {"Y": Y, "y0": Y[-1].copy()}
-
-
-def _write_query(log: LogWriter, ns: str, labels: list[str], models: dict,
-                 xs: dict[str, np.ndarray], start: dict, t0_ns: int, dt: float) -> None:
-    """The DMPs of one query (every segment x DOF group) and their rollouts, back to back."""
-    start = dict(start)
-    series: dict[str, list] = {}
-    t_offset = 0.0
-    index = 0
-    frame, joint_names = "", []
-    for lab in labels:
-        seg_len, duration = 0.0, None
-        for (label, group), (g, prims, X, lib) in models.items():
-            if label != lab:
-                continue
-            x = xs[lab]
-            if group not in start:  # the library demonstration nearest in task space
-                k = int(np.argmin((((X - x) * g.predictor_.inv_scale_) ** 2).sum(axis=1)))
-                start[group] = {key: lib[k][key] for key in ("y0", "q0") if key in lib[k]}
-            st = {key: v for key, v in start[group].items() if key in lib[0]}
-            try:
-                pred = g.predict(x, start=st)
-            except ValueError as exc:
-                raise InputError(None, f"segment {lab!r}: {exc}") from None
-            if group in ("pose", "position"):
-                duration = pred["duration"]
-            elif duration is not None:  # every DOF group of a segment on one time base
-                pred["duration"] = duration
-            model = type(prims[0].model).from_params(pred)
-            prim = Primitive(label=lab, index=index, group=group,
-                             dof_names=list(prims[0].dof_names), model=model,
-                             segment_start=t_offset, frame_id=prims[0].frame_id)
-            msg = encode_dmp(prim, t0_ns)
-            log.write(f"{ns}/dmp/model", DMP_MSGTYPE, msg, t0_ns + round(t_offset * 1e9))
-            t, out = _play(model, dt)
-            start[group] = {key: out[key] for key in ("y0", "q0") if key in out}
-            series.setdefault(group, []).append((t + t_offset, out))
-            seg_len = max(seg_len, float(t[-1]))
-            frame = prims[0].frame_id
-            if group == "joints":
-                joint_names = list(prims[0].dof_names)
-        t_offset += seg_len
-        index += 1
-    _write_rollouts(log, ns, series, t0_ns, frame, joint_names)
-
-
-def _cat(parts: list, key: str) -> tuple[np.ndarray, np.ndarray]:
-    ts, vs = [], []
-    for i, (t, out) in enumerate(parts):
-        keep = slice(1, None) if i else slice(None)  # a junction sample once
-        ts.append(t[keep])
-        vs.append(out[key][keep])
-    return np.concatenate(ts), np.concatenate(vs)
-
-
-def _write_rollouts(log: LogWriter, ns: str, series: dict[str, list], t0_ns: int, frame: str,
-                    joint_names: list[str]) -> None:
-    pose = series.get("pose") or series.get("position")
-    if pose is not None:
-        t, P = _cat(pose, "P" if "P" in pose[0][1] else "Y")
-        Q = (_cat(pose, "Q")[1] if "Q" in pose[0][1]
-             else np.tile([0.0, 0.0, 0.0, 1.0], (len(t), 1)))
-        log.write_poses(f"{ns}/dmp/rollout/pose", seconds_to_ns(t, t0_ns), P[:, :3], Q, frame)
-    if "aperture" in series:
-        t, A = _cat(series["aperture"], "Y")
-        log.write_scalars(f"{ns}/dmp/rollout/aperture", seconds_to_ns(t, t0_ns), A[:, 0], frame)
-    if "joints" in series:
-        t, J = _cat(series["joints"], "Y")
-        log.write_joint_states(f"{ns}/dmp/rollout/joints", seconds_to_ns(t, t0_ns),
-                               joint_names, J)

@@ -11,9 +11,10 @@ the recordings are those of ``$IMITATE_DATA_DIR`` (README of the data folder).
   = the 4-marker cluster ``RHAN``/``LHAN``.  The reach is cut from ingest's speed-minima
   segments (prominence 0.1): consecutive sub-movements from the first, up to the last one that
   ends below ``start height + 0.1 m`` before the first one that ends higher (the hand rising to
-  the mouth).  Speed minima alone split some reaches in two (ADL001DL2) or merge the reach with
-  the lift (at the default prominence, ADL002DL2).  Task parameter = the hand position at the
-  end of the reach: the grasp location (``hand_end``).  Libraries: one per arm in the capture
+  the mouth).  Speed minima alone split some reaches in two (ADL001DL2) or, by the prominence
+  rule alone, merged the reach with the lift (ADL002DL2; ingest's stop rule now cuts there).
+  Task parameter = the hand position at the end of the reach: the grasp location
+  (``hand_end``).  Libraries: one per arm in the capture
   frame (10 trials each), and all 20 mirrored onto the right arm in the body frame
   (``stages.mirror``; x forward, y left, z up).
 

@@ -60,6 +60,7 @@ def compare(t_pred: np.ndarray, P_pred: np.ndarray, t: np.ndarray, P: np.ndarray
 def leave_one_out(demos: list[Demo], methods: tuple[str, ...] = METHODS,
                   task_slice: slice | None = None, dt: float = 0.01,
                   criterion: str = "parameters", groups: list[list[int]] | None = None,
+                  relative_goal: bool | None = None,
                   rollout: Callable[[dict[str, Any], float], tuple[np.ndarray, np.ndarray]]
                   = rollout_positions) -> dict[str, np.ndarray]:
     """Per method, an array (n, 3) of (path, goal, duration) errors of each held-out demo."""
@@ -73,7 +74,7 @@ def leave_one_out(demos: list[Demo], methods: tuple[str, ...] = METHODS,
         for k in range(n):
             keep = [i for i in range(n) if i != k]
             g = Generalizer(method=m, task_slice=task_slice, criterion=criterion,
-                            groups=groups).fit(
+                            groups=groups, relative_goal=relative_goal).fit(
                 X[keep], [demos[i].params for i in keep])
             p = g.predict(X[k], start=demos[k].start)
             tp, Pp = rollout(p, dt)

@@ -64,6 +64,7 @@ DEFAULTS: dict[str, Any] = {
     "segments": "auto",  # "auto" (speed minima) | "none" | "speed" | a label-file path
     "segment_prominence": 0.2,
     "segment_min_duration": 0.3,
+    "segment_stop": 0.03,  # fraction of peak speed: a minimum this slow is a stop (_segment)
 }
 
 
@@ -95,6 +96,7 @@ def _params(params: dict[str, Any] | None, kwargs: dict[str, Any]) -> dict[str, 
     number("rate", 1e-6, 1e7)
     number("segment_prominence", 0, 1, allow_none=False)
     number("segment_min_duration", 0, 1e6, allow_none=False)
+    number("segment_stop", 0, 1, allow_none=False)
     number("trim_min_duration", 0, 1e6, allow_none=False)
     number("trim_lowpass_hz", 0, 1e6)
     if not isinstance(p["lowpass_order"], int) or not 1 <= p["lowpass_order"] <= 8:
@@ -210,9 +212,11 @@ def ingest(
         if ref_track is not None and len(t_out) > 2:
             s = _trim.speed(t_out, ref_track[sl])
             segments = _segment.segments_from_speed(
-                t_out, s, p["segment_prominence"], p["segment_min_duration"])
+                t_out, s, p["segment_prominence"], p["segment_min_duration"],
+                p["segment_stop"])
             info["segments"] = {"source": "speed minima", "prominence": p["segment_prominence"],
                                 "min_duration_s": p["segment_min_duration"],
+                                "stop": p["segment_stop"],
                                 "count": len(segments)}
         else:
             info["segments"] = {"source": "none", "why": "no hand position"}

@@ -6,8 +6,17 @@ Two sources: a label file (vMCI's ``*_manually_segmented.json``: a list of
 the hand speed:
 a movement made of sub-movements has a bell-shaped speed profile per sub-movement, and the
 boundaries are the speed minima between them (cf. Flash & Hogan 1985, J. Neurosci. 5:1688). A
-minimum counts when its prominence is at least ``prominence`` x peak speed and boundaries are at
-least ``min_duration`` apart.
+minimum counts when boundaries are at least ``min_duration`` apart and
+
+- its prominence is at least ``prominence`` x peak speed (a marked slow-down), or
+- the hand *stops* there: its speed is at most ``stop`` x peak speed (by default the 3 % of the
+  onset/offset trimming rule) and its prominence at least ``2 stop`` x peak, so the speed rises to
+  three times the stop level on both sides (a movement on each side, not jitter at rest).
+
+The second clause keeps a full stop between a slow sub-movement and a fast one: in ue_adl
+ADL002DL2 the hand rests on the cup at 1.01 s at 0.4 % of peak speed, but the slow reach before it
+makes the minimum's prominence 0.198 x peak, so the prominence rule alone merged the reach with
+the lift to the mouth.
 """
 
 from __future__ import annotations
@@ -88,9 +97,22 @@ def segments_from_labels(
 
 
 def segments_from_speed(
-    t: np.ndarray, s: np.ndarray, prominence: float = 0.2, min_duration: float = 0.3
+    t: np.ndarray, s: np.ndarray, prominence: float = 0.2, min_duration: float = 0.3,
+    stop: float = 0.03,
 ) -> list[Segment]:
-    """Segments between the prominent minima of the speed ``s``.
+    """Segments between the prominent minima and the stops of the speed ``s``.
+
+    Parameters
+    ----------
+    t, s : ndarray, shape (T,)
+        Times (s) and hand speed.
+    prominence : float
+        Fraction of the peak speed a minimum's prominence must reach.
+    min_duration : float
+        Shortest segment (s).
+    stop : float
+        Fraction of the peak speed at or below which a minimum is a stop; a stop needs a
+        prominence of only ``2 stop`` x peak. 0 turns the clause off.
 
     Returns
     -------
@@ -101,7 +123,11 @@ def segments_from_speed(
         return [Segment("movement_1", float(t[0]), float(t[-1]))]
     dt = float(np.median(np.diff(t)))
     distance = max(1, round(min_duration / dt))
-    minima, _ = find_peaks(-s, prominence=prominence * float(s.max()), distance=distance)
+    peak = float(s.max())
+    floor = min(prominence, 2.0 * stop) if stop > 0 else prominence
+    minima, props = find_peaks(-s, prominence=floor * peak, distance=distance)
+    keep = (props["prominences"] >= prominence * peak) | (s[minima] <= stop * peak)
+    minima = minima[keep]
     cuts = [0] + [int(m) for m in minima if t[m] - t[0] >= min_duration
                   and t[-1] - t[m] >= min_duration] + [len(t) - 1]
     return [Segment(f"movement_{k + 1}", float(t[a]), float(t[b]))

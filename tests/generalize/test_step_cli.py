@@ -145,18 +145,24 @@ def test_cli_and_errors(logs, tmp_path, capsys):
         assert len(io.err.strip().splitlines()) == 1 and not bad.exists()
 
 
-def test_task_segment_gives_every_segment_the_reach_task(tmp_path: Path) -> None:
-    """With task_segment, the lift is generalized from where the reach ended (one query for
-    both), not from its own end."""
+def _synthetic_fits(tmp_path: Path, seed: int) -> list[Path]:
+    """Fit logs (reach, lift) of four synthetic right-arm demonstrations."""
     from stages.synth import write_synthetic
 
-    files = write_synthetic(tmp_path / "s", seed=2, arms=("right",))
+    files = write_synthetic(tmp_path / "s", seed=seed, arms=("right",))
     fits = []
     for f in files[:4]:
         ing, fit = tmp_path / f"i_{f.name}.mcap", tmp_path / f"f_{f.name}.mcap"
         run_step("ingest", [tmp_path / "s" / f"{f.name}.csv"], ing, {"body": "RHAN"})
         run_step("fit", [ing], fit, {"segments": ["reach", "lift"]})
         fits.append(fit)
+    return fits
+
+
+def test_task_segment_gives_every_segment_the_reach_task(tmp_path: Path) -> None:
+    """With task_segment, the lift is generalized from where the reach ended (one query for
+    both), not from its own end."""
+    fits = _synthetic_fits(tmp_path, seed=2)
     out = tmp_path / "g.mcap"
     run_step("generalize", fits, out, {"task": "hand_end", "task_segment": "reach",
                                         "segments": ["reach", "lift"], "loo": False,
@@ -170,3 +176,35 @@ def test_task_segment_gives_every_segment_the_reach_task(tmp_path: Path) -> None
     mine = {m.msg.segment: m.msg for m in LogReader(own).messages("/lwr/model")
             if m.msg.group == "pose"}
     assert not np.allclose(mine["lift"].task_parameters, mine["reach"].task_parameters)
+
+
+def test_absolute_goal_keeps_a_segments_goal_in_place(tmp_path: Path) -> None:
+    """The nearest-demonstration baseline makes the rule exact: a query 1 cm from demo 0's
+    reach end moves the lift goal by that 1 cm when the goal is relative to the task position
+    (the default), and leaves it at demo 0's lift goal with absolute_goal; the reach's goal
+    moves either way. An unknown label is one clear error."""
+    from stages.errors import InputError
+
+    fits = _synthetic_fits(tmp_path, seed=3)
+
+    def goals(path: Path) -> dict[str, np.ndarray]:
+        return {p.label: np.asarray(p.model.get_params()["goal"], float)[:3]
+                for p in read_models(LogReader(path)) if p.group == "pose"}
+
+    demo0 = goals(fits[0])
+    shift = np.array([0.01, 0.0, 0.0])
+    base = {"task": "hand_end", "task_segment": "reach", "segments": ["reach", "lift"],
+            "method": "nearest", "loo": False, "queries": [list(demo0["reach"] + shift)]}
+    moved, kept = tmp_path / "moved.mcap", tmp_path / "kept.mcap"
+    run_step("generalize", fits, moved, base)
+    run_step("generalize", fits, kept, {**base, "absolute_goal": ["lift"]})
+    np.testing.assert_allclose(goals(moved)["lift"], demo0["lift"] + shift, atol=1e-12)
+    np.testing.assert_allclose(goals(kept)["lift"], demo0["lift"], atol=1e-12)
+    for out in (moved, kept):
+        np.testing.assert_allclose(goals(out)["reach"], demo0["reach"] + shift, atol=1e-12)
+    rel = {m.msg.segment: m.msg.goal_relative_to_task
+           for m in LogReader(kept).messages("/lwr/model") if m.msg.group == "pose"}
+    assert rel["lift"] == "" and rel["reach"] != ""
+    with pytest.raises(InputError, match="absolute_goal: 'carry' is not a generalized segment"):
+        run_step("generalize", fits, tmp_path / "bad.mcap", {**base, "absolute_goal": ["carry"]})
+    assert not (tmp_path / "bad.mcap").exists()

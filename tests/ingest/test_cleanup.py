@@ -190,6 +190,22 @@ def test_segments_at_speed_minima():
     assert segs[0].start == 0.0 and segs[1].end == pytest.approx(t[-1])
 
 
+def test_a_full_stop_between_a_slow_and_a_fast_movement_is_a_boundary():
+    """ue_adl ADL002DL2's shape: a slow reach (peak 0.15 of the lift's), a stop at 0.4 % of the
+    peak, the lift. The stop's prominence (0.15 - 0.004 of peak) is below the 0.2 prominence
+    rule, so only the stop clause (speed <= 3 % of peak, prominence >= 6 %) cuts there; jitter of
+    1 % of the peak at rest after the lift cuts nothing (prominence < 6 %)."""
+    from stages.ingest._segment import segments_from_speed
+
+    t = np.arange(400) / 100
+    s = (0.15 * np.exp(-((t - 0.5) / 0.2) ** 2) + np.exp(-((t - 2.0) / 0.35) ** 2)
+         + 0.004 + 0.005 * (1 + np.sin(2 * np.pi * 6 * t)) * (t > 3.0))  # fmt: skip
+    stop = t[np.argmin(np.where((t > 0.5) & (t < 2.0), s, np.inf))]
+    segs = segments_from_speed(t, s)
+    assert [g.end for g in segs] == [pytest.approx(stop), pytest.approx(t[-1])]
+    assert len(segments_from_speed(t, s, stop=0.0)) == 1
+
+
 def test_missing_frame_rows_are_gaps():
     rec, p = _synthetic()
     keep = np.ones(300, dtype=bool)

@@ -55,6 +55,22 @@ def test_left_arm_trial_picks_the_left_hand(data_dir):
     assert d.arm == "left" and d.info["hand"]["markers"][0] == "LHAN1"
 
 
+def test_every_drinking_trial_begins_with_the_reach_then_the_lift(data_dir):
+    """data/ue_adl.toml generalizes movement_1 as the reach and movement_2 as the lift to the
+    mouth: in all 20 drinking trials the first speed-minima segment must end near the start
+    height (the cup, < 10 cm up) and the second high (the mouth, > 30 cm up; the mouth is
+    ~40 cm above the resting hand). ADL002DL2 needs the stop clause of the segmentation."""
+    for subject in ("ADL001", "ADL002"):
+        for side in "RL":
+            for k in range(1, 6):
+                d = ingest_file(data_dir / "ue_adl" / f"{subject}D{side}{k}.csv",
+                                body=f"{side}HAN")
+                z = {s.label: np.interp(s.end, d.t, d.position[:, 2]) - d.position[0, 2]
+                     for s in d.segments}
+                name = f"{subject}D{side}{k}"
+                assert z["movement_1"] < 0.10 and z["movement_2"] > 0.30, (name, z)
+
+
 @pytest.mark.parametrize("run", ["subject1_run1", "subject2_run4"])
 def test_vmci_segments_match_label_file(data_dir, run):
     path = data_dir / "vmci_pnp" / f"{run}.tsv"
