@@ -30,9 +30,9 @@ class Entry:
     license: str
 
 
-def entries(path: Path = REGISTRY) -> list[Entry]:
-    """Every file of the registry."""
-    cfg = tomllib.loads(path.read_text(encoding="utf-8"))
+def entries(path: Path | None = None) -> list[Entry]:
+    """Every file of the registry (default ``data/registry.toml``)."""
+    cfg = tomllib.loads((path or REGISTRY).read_text(encoding="utf-8"))
     out = []
     for folder, spec in cfg.items():
         overrides = spec.get("urls", {})
@@ -42,11 +42,11 @@ def entries(path: Path = REGISTRY) -> list[Entry]:
     return out
 
 
-def check(root: Path | None = None) -> list[tuple[Entry, str]]:
+def check(root: Path | None = None, registry: Path | None = None) -> list[tuple[Entry, str]]:
     """``(entry, status)`` for every file: ``ok``, ``missing`` or ``digest mismatch``."""
     root = root or data_dir()
     result = []
-    for e in entries():
+    for e in entries(registry or REGISTRY):
         path = root / e.folder / e.name
         if not path.is_file():
             result.append((e, "missing"))
@@ -56,17 +56,33 @@ def check(root: Path | None = None) -> list[tuple[Entry, str]]:
     return result
 
 
-def fetch(root: Path | None = None) -> int:
-    """Download the missing files into ``root``; returns how many were fetched."""
+class FetchError(Exception):
+    """A registered file that could not be downloaded or did not match its digest."""
+
+
+def fetch(root: Path | None = None, registry: Path | None = None) -> int:
+    """Download the missing files into ``root``; returns how many were fetched.
+
+    A file whose download fails or whose content does not match its sha256 raises
+    :class:`FetchError` naming it; pooch downloads into a temporary file and moves it into place
+    only after the digest matched, so no partial or wrong file is left. A file present with the
+    wrong digest is downloaded again and replaced only by a copy that matches.
+    """
     import pooch
 
+    pooch.get_logger().setLevel("WARNING")  # one summary line from main, not one per file
     root = root or data_dir()
     n = 0
-    for e, status in check(root):
+    for e, status in check(root, registry):
         if status == "ok":
             continue
-        pooch.retrieve(e.url, known_hash=f"sha256:{e.sha256}", fname=e.name,
-                       path=root / e.folder, progressbar=sys.stderr.isatty())
+        try:
+            pooch.retrieve(e.url, known_hash=f"sha256:{e.sha256}", fname=e.name,
+                           path=root / e.folder, progressbar=sys.stderr.isatty())
+        except Exception as exc:  # requests' HTTP/connection errors, pooch's digest ValueError
+            reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            where = "" if e.url in reason else f" ({e.url})"
+            raise FetchError(f"{e.folder}/{e.name}: {reason}{where}") from None
         n += 1
     return n
 
@@ -77,7 +93,11 @@ def main(argv: list[str] | None = None) -> int:
     cmd = args[0] if args else "check"
     root = data_dir()
     if cmd == "fetch":
-        n = fetch(root)
+        try:
+            n = fetch(root)
+        except FetchError as exc:
+            print(f"registry: error: {exc}", file=sys.stderr)
+            return 2
         print(f"fetched {n} file(s) into {root}; {len(entries())} registered")
         return 0
     if cmd == "check":
