@@ -89,9 +89,19 @@ def _rollout(name: str, reader: LogReader, demos_by_sha: dict[str, Any]) -> Repr
     return Reproduction(name, demo, t, ps.position, ps.orientation)
 
 
+def _inputs_line(stages: list[str]) -> str:
+    """The report's subtitle: how many logs of each stage, in pipeline order."""
+    from pipeline.steps import STAGES
+
+    counts = {s: stages.count(s) for s in dict.fromkeys(stages)}
+    order = sorted(counts, key=lambda s: (STAGES.index(s) if s in STAGES else len(STAGES), s))
+    return f"{len(stages)} logs: " + ", ".join(f"{counts[s]} {s}" for s in order)
+
+
 def collect(inputs: list[Path], digests: list[str]) -> dict[str, Any]:
     """Read every input log into the in-memory objects :func:`stages.evaluate.evaluate` takes
-    (``digests``: the inputs' sha256, in order, as the provenance holds them)."""
+    (``digests``: the inputs' sha256, in order, as the provenance holds them), and under
+    ``stages`` the stage that wrote each input (``log`` without provenance)."""
     readers = [(p, LogReader(p)) for p in inputs]
     names: list[str] = []
     for p, r in readers:
@@ -115,8 +125,9 @@ def collect(inputs: list[Path], digests: list[str]) -> dict[str, Any]:
         loo = (prov.info.get("loo") if prov is not None else None) or {}
         for method, values in loo.items():
             generalization[method] = {k: float(v) for k, v in values.items()}
+    stages = [n.split(":", 1)[0] for n in names]
     return {"demos": demos, "reproductions": reproductions, "simulations": simulations,
-            "generalization": generalization or None}
+            "generalization": generalization or None, "stages": stages}
 
 
 def _diagnostics(ev: Evaluation) -> Any:
@@ -143,12 +154,12 @@ def _diagnostics(ev: Evaluation) -> Any:
 def run(inputs: list[Path], output: Path, params: dict[str, Any], provenance: Provenance) -> str:
     """Evaluate ``inputs``; write ``/eval/metrics`` to ``output`` and the report."""
     got = collect(inputs, [i["sha256"] for i in provenance.inputs[:len(inputs)]])
+    stages = got.pop("stages")
     ev = evaluate(figures=bool(params["figures"]), **got)
     report = report_path(output, params)
     if report.parent.exists() and not report.parent.is_dir():
         raise InputError(os.fspath(report.parent), "the report folder is a file")
-    names = ", ".join(sorted(p.name for p in inputs))
-    page = report_html(ev, params["title"], f"inputs: {names}")
+    page = report_html(ev, params["title"], _inputs_line(stages))
     # the report first: if it cannot be written, no log claims a finished evaluation
     try:
         atomic_output(report, lambda p: p.write_text(page, encoding="utf-8"))

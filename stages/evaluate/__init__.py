@@ -12,6 +12,8 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from stages.demonstration import Demonstration
 from stages.evaluate import _figures as fig
 from stages.evaluate._items import (
@@ -90,28 +92,116 @@ def evaluate(
                     f"{len(group)} demonstration(s): hand paths seen from above and the side.",
                     [("image/png", fig.demo_paths([n for n, _ in group],
                                                   [p for _, p in group]))]))
+    rep_rows = []
     for rep in reproductions:
-        ev.metrics += metrics_from(rep.name, "reproduction", reproduction_metrics(rep))
-        if figures:
-            images = [("image/png", fig.reproduction_axes(rep)),
-                      ("image/png", fig.speed_profile(rep))]
-            err = fig.orientation_error(rep)
-            if err is not None:
-                images.append(("image/png", err))
-            ev.sections.append(Section(f"Reproduction: {rep.name}", "", images))
+        values = reproduction_metrics(rep)
+        rows = metrics_from(rep.name, "reproduction", values)
+        ev.metrics += rows
+        rep_rows.append((rep, values, rows))
+    if rep_rows:
+        _reproductions(ev, rep_rows, figures)
     if generalization:
         _generalization(ev, generalization, figures)
+    sim_rows = []
     for sim in simulations:
-        ev.metrics += metrics_from(sim.name, "simulation", simulation_metrics(sim))
-        if figures:
-            images = [("image/png", fig.simulation_plot(sim))]
-            if sim.frames:
-                images.append(("image/gif", gif_from_jpegs(sim.frames)))
-                step = max(1, len(sim.frames) // 4)
-                images += [("image/jpeg", f) for f in sim.frames[::step][:4]]
-            ev.sections.append(Section(f"Simulation: {sim.name}", "", images))
+        rows = metrics_from(sim.name, "simulation", simulation_metrics(sim))
+        ev.metrics += rows
+        sim_rows.append((sim, rows))
+    if sim_rows:
+        _simulations(ev, sim_rows, figures)
     ev.metrics += list(extra)
     return ev
+
+
+def _verdict(rows: Sequence[Metric]) -> str:
+    judged = [m.passed for m in rows if m.passed is not None]
+    return "" if not judged else "pass" if all(judged) else "FAIL"
+
+
+def _num(value: float | None, scale: float = 1.0, digits: int = 2) -> str:
+    return "n/a" if value is None or value != value else f"{value * scale:.{digits}f}"
+
+
+def _reproductions(ev: Evaluation, items: list, figures: bool) -> None:
+    """One overview table; the detail plots of the worst reproduction (largest position RMSE)
+    open, the others collapsed."""
+    header = ["reproduction", "position RMSE (mm)", "max (mm)", "orientation RMSE (deg)",
+              "goal error (mm)", "duration ratio", "smoothness gain (LDLJ)", "result"]
+    table = [[rep.name, _num(v.get("position_rmse_m"), 1e3, 3),
+              _num(v.get("position_max_m"), 1e3, 3), _num(v.get("orientation_rmse_deg"), 1, 3),
+              _num(v.get("goal_error_m"), 1e3, 3), _num(v.get("duration_ratio"), 1, 3),
+              _num(v.get("ldlj_gain")), _verdict(rows)] for rep, v, rows in items]
+    errors = [v.get("position_rmse_m", float("nan")) for _, v, _ in items]
+    finite = [e for e in errors if e == e]
+    worst = errors.index(max(finite)) if finite else 0
+    ev.sections.append(Section(
+        "Reproductions",
+        f"{len(items)} DMP rollout(s) against the demonstration each was fitted to, on a common "
+        "normalized time grid. Detail plots below: the largest position error open, the others "
+        "folded.", table=(header, table)))
+    if not figures:
+        return
+    for i, (rep, _, _) in enumerate(items):
+        images = [("image/png", fig.reproduction_axes(rep)), ("image/png", fig.speed_profile(rep))]
+        err = fig.orientation_error(rep)
+        if err is not None:
+            images.append(("image/png", err))
+        title = f"Reproduction: {rep.name}" + (" (largest position error)"
+                                              if i == worst and len(items) > 1 else "")
+        ev.sections.append(Section(title, "", images, collapsed=i != worst,
+                                   contents=i == worst))
+
+
+def _simulations(ev: Evaluation, items: list, figures: bool) -> None:
+    """One overview table; the detail plots of the first simulation (the rendered one in a
+    pipeline) open, the others collapsed when there are more than three."""
+    def value(rows: Sequence[Metric], name: str) -> float | None:
+        return next((m.value for m in rows if m.name == f"simulation.{name}"), None)
+
+    header = ["simulation", "lifted (m)", "held at end", "held (s)", "slip (mm)",
+              "tracking RMS (mm)", "max joint speed / limit", "result"]
+    table = [[sim.name, _num(value(rows, "lifted_height_m"), 1, 3),
+              "yes" if value(rows, "held_at_end") == 1.0 else "no",
+              _num(value(rows, "held_duration_s")), _num(value(rows, "slip_mm"), 1, 1),
+              _num(value(rows, "tracking_rms_mm")), _num(value(rows, "max_joint_speed_ratio")),
+              _verdict(rows)] for sim, rows in items]
+    ev.sections.append(Section("Simulations", f"{len(items)} simulated execution(s) on the "
+                               "Jaco arm-hand, driven by joint torques.", table=(header, table)))
+    if not figures:
+        return
+    fold = len(items) > 3
+    for i, (sim, _) in enumerate(items):
+        images = [("image/png", fig.simulation_plot(sim))]
+        if sim.frames:
+            images.append(("image/gif", gif_from_jpegs(sim.frames)))
+            step = max(1, len(sim.frames) // 4)
+            images += [("image/jpeg", f) for f in sim.frames[::step][:4]]
+        ev.sections.append(Section(f"Simulation: {sim.name}", "", images,
+                                   collapsed=fold and i > 0, contents=not fold or i == 0))
+
+
+def headline(metrics: Sequence[Metric]) -> list[tuple[str, str]]:
+    """The report's summary cards: (value, what it is) for what the metrics hold."""
+    def values(name: str) -> list[float]:
+        return [m.value for m in metrics if m.name == name]
+
+    cards = []
+    rmse = [v for v in values("reproduction.position_rmse_m") if v == v]
+    if rmse:
+        cards.append((f"{float(np.median(rmse)) * 1e3:.2f} mm",
+                      f"median reproduction error ({len(rmse)} DMPs)"))
+    lwr = next((m.value for m in metrics if m.item == "lwr"
+                and m.name == "generalization.path_error_m"), None)
+    others = [m.value for m in metrics if m.item != "lwr"
+              and m.name == "generalization.path_error_m"]
+    if lwr is not None and others:
+        cards.append((f"{lwr * 1e3:.1f} mm", f"LOO generalization error, LWR (best baseline "
+                      f"{min(others) * 1e3:.1f} mm)"))
+    held = values("simulation.held_at_end")
+    if held:
+        cards.append((f"{sum(v == 1.0 for v in held)}/{len(held)}",
+                      "simulations lifted and held"))
+    return cards
 
 
 def _generalization(ev: Evaluation, table: Mapping[str, Mapping[str, float]], figures: bool
@@ -138,4 +228,4 @@ def _generalization(ev: Evaluation, table: Mapping[str, Mapping[str, float]], fi
 
 def report_html(ev: Evaluation, title: str = "imitate report", subtitle: str = "") -> str:
     """The report page (see :mod:`stages.evaluate._report`)."""
-    return render_html(title, subtitle, ev.sections, ev.metrics)
+    return render_html(title, subtitle, ev.sections, ev.metrics, headline(ev.metrics))

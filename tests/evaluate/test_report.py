@@ -28,10 +28,19 @@ class _Checker(HTMLParser):
         self.stack: list[str] = []
         self.images: list[str] = []
         self.errors: list[str] = []
+        self.ids: list[str] = []
+        self.links: list[str] = []
+        self.tags: list[tuple[str, dict]] = []
 
     def handle_starttag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
+        a = dict(attrs)
+        self.tags.append((tag, a))
+        if "id" in a:
+            self.ids.append(a["id"] or "")
+        if tag == "a":
+            self.links.append(a.get("href") or "")
         if tag == "img":
-            self.images.append(dict(attrs)["src"] or "")
+            self.images.append(a["src"] or "")
         if tag not in VOID:
             self.stack.append(tag)
 
@@ -54,7 +63,9 @@ def logs(tmp_path_factory: pytest.TempPathFactory) -> list[Path]:
                  {"format": "vicon-csv", "body": arm})
         mir = folder / f"mirror_{f.name}.mcap"
         run_step("mirror", [ing], mir, {"target_arm": "right"})
-        out += [ing, mir]
+        fit = folder / f"fit_{f.name}.mcap"
+        run_step("fit", [mir], fit, {})
+        out += [ing, mir, fit]
     return out
 
 
@@ -86,6 +97,28 @@ def test_report_is_valid_html_with_every_image_embedded(logs: list[Path], tmp_pa
     dur = [float(kv.value) for s in statuses.values() for kv in s.values
            if kv.key == "demo.duration_s"]
     assert all(np.isfinite(dur)) and min(dur) > 1.0
+
+
+def test_report_overview_contents_and_folded_details(logs: list[Path], tmp_path: Path) -> None:
+    """The page a person opens: what was evaluated by stage, headline cards, a contents list
+    whose every link lands on a section, one overview row per reproduction, and the detail
+    plots of all but the worst reproduction folded away."""
+    run_step("evaluate", logs, tmp_path / "eval.mcap", {})
+    page = (tmp_path / "report" / "report.html").read_text(encoding="utf-8")
+    checker = _Checker()
+    checker.feed(page)
+    n = len(logs) // 3
+    assert f"<div class='sub'>{len(logs)} logs: {n} ingest, {n} mirror, {n} fit</div>" in page
+    assert f"median reproduction error ({n} DMPs)" in page
+    assert len(checker.ids) == len(set(checker.ids))
+    assert checker.links and all(h[0] == "#" and h[1:] in checker.ids for h in checker.links)
+    overview = page[page.index(">Reproductions</h2>"):]
+    overview = overview[:overview.index("</table>")]
+    assert overview.count("<tr>") == n + 1  # header + one row per fit
+    assert overview.count("class='pass'>pass<") == n
+    folded = [a for t, a in checker.tags if t == "details"]
+    assert len(folded) == n - 1  # every reproduction but the one with the largest error
+    assert page.count("(largest position error)</") == 2  # its heading and its contents link
 
 
 def test_evaluate_is_deterministic(logs: list[Path], tmp_path: Path) -> None:
