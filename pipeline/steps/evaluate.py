@@ -23,12 +23,29 @@ from pipeline.log import LogReader, LogWriter
 from pipeline.messages import header, msgclass
 from pipeline.provenance import Provenance
 from stages.errors import InputError
-from stages.evaluate import Evaluation, Metric, Reproduction, Simulation, evaluate, report_html
+from stages.evaluate import (
+    DETAILS,
+    Evaluation,
+    Metric,
+    Reproduction,
+    Simulation,
+    evaluate,
+    report_html,
+)
 
 STAGE = "evaluate"
-DEFAULTS: dict[str, Any] = {"report": None, "figures": True, "title": "imitate report"}
+DEFAULTS: dict[str, Any] = {"report": None, "figures": True, "title": "imitate report",
+                            "details": "worst"}
 #: where the report goes is not part of what it says: kept out of the provenance
 OUTPUT_PARAMS = ("report",)
+
+
+def check_params(p: dict[str, Any]) -> dict[str, Any]:
+    """Reject bad option values before any file is read (InputError naming the option)."""
+    if p["details"] not in DETAILS:
+        raise InputError(None, f"details must be one of {', '.join(DETAILS)}, "
+                         f"not {p['details']!r}")
+    return p
 
 
 def report_path(output: Path, params: dict[str, Any]) -> Path:
@@ -155,7 +172,7 @@ def run(inputs: list[Path], output: Path, params: dict[str, Any], provenance: Pr
     """Evaluate ``inputs``; write ``/eval/metrics`` to ``output`` and the report."""
     got = collect(inputs, [i["sha256"] for i in provenance.inputs[:len(inputs)]])
     stages = got.pop("stages")
-    ev = evaluate(figures=bool(params["figures"]), **got)
+    ev = evaluate(figures=bool(params["figures"]), details=params["details"], **got)
     report = report_path(output, params)
     if report.parent.exists() and not report.parent.is_dir():
         raise InputError(os.fspath(report.parent), "the report folder is a file")

@@ -26,7 +26,11 @@ from stages.evaluate._items import (
 from stages.evaluate._report import Section, gif_from_jpegs, render_html
 from stages.evaluate._table import THRESHOLDS, Metric, metrics_from
 
+#: which reproductions get detail plots (see :func:`evaluate`)
+DETAILS = ("worst", "all")
+
 __all__ = [
+    "DETAILS",
     "THRESHOLDS",
     "Evaluation",
     "Metric",
@@ -58,6 +62,7 @@ def evaluate(
     generalization: Mapping[str, Mapping[str, float]] | None = None,
     extra: Sequence[Metric] = (),
     figures: bool = True,
+    details: str = "worst",
 ) -> Evaluation:
     """Measure everything given.
 
@@ -76,7 +81,14 @@ def evaluate(
         Metrics other stages computed, reported as they are.
     figures : bool
         Draw the report's plots (False: metrics only).
+    details : {"worst", "all"}
+        Detail plots (per axis, speed, orientation error) of which reproductions with a
+        demonstration: the one with the largest position error (default; the overview table and
+        error plot cover every one), or all of them (folded but the worst). Reproductions
+        without a demonstration (generalized DMPs) always get theirs.
     """
+    if details not in DETAILS:
+        raise ValueError(f"details must be one of {', '.join(DETAILS)}, not {details!r}")
     ev = Evaluation()
     demos = dict(demos or {})
     if demos:
@@ -99,7 +111,7 @@ def evaluate(
         ev.metrics += rows
         rep_rows.append((rep, values, rows))
     if rep_rows:
-        _reproductions(ev, rep_rows, figures)
+        _reproductions(ev, rep_rows, figures, details == "all")
     if generalization:
         _generalization(ev, generalization, figures)
     sim_rows = []
@@ -122,9 +134,10 @@ def _num(value: float | None, scale: float = 1.0, digits: int = 2) -> str:
     return "n/a" if value is None or value != value else f"{value * scale:.{digits}f}"
 
 
-def _reproductions(ev: Evaluation, items: list, figures: bool) -> None:
-    """One overview table; the detail plots of the worst reproduction (largest position RMSE)
-    open, the others collapsed."""
+def _reproductions(ev: Evaluation, items: list, figures: bool, every: bool) -> None:
+    """One overview table and error plot; the detail plots of the worst reproduction (largest
+    position RMSE) open, with ``every`` the others' folded, and those of reproductions without
+    a demonstration."""
     header = ["reproduction", "position RMSE (mm)", "max (mm)", "orientation RMSE (deg)",
               "goal error (mm)", "duration ratio", "smoothness gain (LDLJ)", "result"]
     table = [[rep.name, _num(v.get("position_rmse_m"), 1e3, 3),
@@ -133,23 +146,29 @@ def _reproductions(ev: Evaluation, items: list, figures: bool) -> None:
               _num(v.get("ldlj_gain")), _verdict(rows)] for rep, v, rows in items]
     errors = [v.get("position_rmse_m", float("nan")) for _, v, _ in items]
     finite = [e for e in errors if e == e]
-    worst = errors.index(max(finite)) if finite else 0
-    ev.sections.append(Section(
-        "Reproductions",
-        f"{len(items)} DMP rollout(s) against the demonstration each was fitted to, on a common "
-        "normalized time grid. Detail plots below: the largest position error open, the others "
-        "folded.", table=(header, table)))
+    worst = errors.index(max(finite)) if finite else -1
+    paired = [i for i, (rep, _, _) in enumerate(items)
+              if rep.demo is not None and rep.demo.position is not None]
+    sec = Section("Reproductions", f"{len(items)} DMP rollout(s); {len(paired)} against the "
+                  "demonstration each was fitted to, on a common normalized time grid.",
+                  table=(header, table))
+    ev.sections.append(sec)
     if not figures:
         return
+    if paired:
+        hl = paired.index(worst) if worst in paired else -1
+        sec.images.append(("image/png", fig.error_overview([items[i][0] for i in paired], hl)))
     for i, (rep, _, _) in enumerate(items):
+        if i in paired and i != worst and not every:
+            continue
         images = [("image/png", fig.reproduction_axes(rep)), ("image/png", fig.speed_profile(rep))]
         err = fig.orientation_error(rep)
         if err is not None:
             images.append(("image/png", err))
         title = f"Reproduction: {rep.name}" + (" (largest position error)"
-                                              if i == worst and len(items) > 1 else "")
-        ev.sections.append(Section(title, "", images, collapsed=i != worst,
-                                   contents=i == worst))
+                                              if i == worst and len(paired) > 1 else "")
+        folded = i in paired and i != worst
+        ev.sections.append(Section(title, "", images, collapsed=folded, contents=not folded))
 
 
 def _simulations(ev: Evaluation, items: list, figures: bool) -> None:

@@ -15,6 +15,7 @@ from stages.evaluate._items import Reproduction, Simulation
 from stages.evaluate._metrics import (
     angle_between,
     normalized_time,
+    resample,
     resample_quaternions,
     speed,
 )
@@ -50,6 +51,27 @@ def reproduction_axes(rep: Reproduction) -> bytes:
     ax3.plot(*rep.position.T, color=REPRO, lw=1.2, ls="--")
     ax3.set_title("3-D path", fontsize=9)
     fig.suptitle(f"{rep.name}: demonstration vs reproduction", fontsize=10)
+    return png(fig)
+
+
+def error_overview(reps: Sequence[Reproduction], worst: int) -> bytes:
+    """Position error over normalized time of every reproduction with its demonstration: one
+    thin line each, ``reps[worst]`` highlighted."""
+    fig, ax = plt.subplots(figsize=(9, 3), layout="constrained")
+    u = np.linspace(0.0, 1.0, 300)
+    for i, rep in enumerate(reps):
+        d = rep.demo
+        err = np.linalg.norm(resample(normalized_time(d.t), d.position, u)
+                             - resample(normalized_time(rep.t), rep.position, u), axis=1)
+        if i == worst:
+            ax.plot(u, err * 1000, color=REPRO, lw=1.6, label=f"{rep.name} (largest)", zorder=3)
+        else:
+            ax.plot(u, err * 1000, color="0.6", lw=0.7)
+    ax.set_xlabel("normalized time")
+    ax.set_ylabel("position error (mm)")
+    ax.legend(fontsize=8)
+    ax.set_title(f"reproduction error of {len(reps)} DMP(s) against their demonstrations",
+                 fontsize=10)
     return png(fig)
 
 

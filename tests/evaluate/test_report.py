@@ -16,6 +16,7 @@ from PIL import Image
 
 from pipeline.log import LogReader
 from pipeline.steps import run_step
+from stages.errors import InputError
 from stages.synth import write_synthetic
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -99,14 +100,20 @@ def test_report_is_valid_html_with_every_image_embedded(logs: list[Path], tmp_pa
     assert all(np.isfinite(dur)) and min(dur) > 1.0
 
 
-def test_report_overview_contents_and_folded_details(logs: list[Path], tmp_path: Path) -> None:
-    """The page a person opens: what was evaluated by stage, headline cards, a contents list
-    whose every link lands on a section, one overview row per reproduction, and the detail
-    plots of all but the worst reproduction folded away."""
-    run_step("evaluate", logs, tmp_path / "eval.mcap", {})
-    page = (tmp_path / "report" / "report.html").read_text(encoding="utf-8")
+def _page(logs: list[Path], folder: Path, params: dict) -> tuple[str, _Checker]:
+    run_step("evaluate", logs, folder / "eval.mcap", params)
+    page = (folder / "report" / "report.html").read_text(encoding="utf-8")
     checker = _Checker()
     checker.feed(page)
+    return page, checker
+
+
+def test_report_overview_contents_and_details(logs: list[Path], tmp_path: Path) -> None:
+    """The page a person opens: what was evaluated by stage, headline cards, a contents list
+    whose every link lands on a section, one overview row per reproduction and one error plot
+    of all, and the detail plots of the worst reproduction only (3 plots: per axis, speed,
+    orientation error); with details="all" every other one's too, folded away."""
+    page, checker = _page(logs, tmp_path / "worst", {})
     n = len(logs) // 3
     assert f"<div class='sub'>{len(logs)} logs: {n} ingest, {n} mirror, {n} fit</div>" in page
     assert f"median reproduction error ({n} DMPs)" in page
@@ -116,9 +123,14 @@ def test_report_overview_contents_and_folded_details(logs: list[Path], tmp_path:
     overview = overview[:overview.index("</table>")]
     assert overview.count("<tr>") == n + 1  # header + one row per fit
     assert overview.count("class='pass'>pass<") == n
-    folded = [a for t, a in checker.tags if t == "details"]
-    assert len(folded) == n - 1  # every reproduction but the one with the largest error
     assert page.count("(largest position error)</") == 2  # its heading and its contents link
+    assert not [a for t, a in checker.tags if t == "details"]
+    _, checker_all = _page(logs, tmp_path / "all", {"details": "all"})
+    assert len([a for t, a in checker_all.tags if t == "details"]) == n - 1
+    assert len(checker_all.images) == len(checker.images) + 3 * (n - 1)
+    with pytest.raises(InputError, match="details must be one of worst, all"):
+        run_step("evaluate", logs, tmp_path / "bad" / "eval.mcap", {"details": "some"})
+    assert not (tmp_path / "bad").exists()
 
 
 def test_evaluate_is_deterministic(logs: list[Path], tmp_path: Path) -> None:
