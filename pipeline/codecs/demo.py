@@ -120,6 +120,8 @@ def read_demo(reader: LogReader, prefix: str = "/demo") -> Demonstration:
     if pose_topic not in topics and joint_topic not in topics:
         have = ", ".join(sorted(topics)) or "none"
         raise InputError(reader.name, f"no {pose_topic} or {joint_topic} topic (topics: {have})")
+    reader.prefetch(f"{prefix}/{name}" for name in
+                    ("pose", "joints", "aperture", "object/pose", "markers", "segments"))
     start_ns = 0
     segments: list[Segment] = []
     seg_topic = f"{prefix}/segments"

@@ -151,6 +151,7 @@ class LogReader:
         self.end_ns = int(stats.message_end_time) if self.message_count else None
         self._schemas = {s.name: s for s in summary.schemas.values()}
         self._store: Any = None
+        self._prefetched: tuple[frozenset[str], list[tuple[str, str, int, bytes]]] | None = None
 
     # -- provenance ----------------------------------------------------------------------------
     @property
@@ -198,6 +199,20 @@ class LogReader:
                 raise InputError(self.name, f"topic {t} is {self.topics[t].encoding}, not cdr")
         return topics
 
+    def prefetch(self, topics: Iterable[str]) -> None:
+        """Read the messages of ``topics`` in one pass and keep them in memory.
+
+        Later :meth:`raw` calls (and everything built on it) for a subset of these topics and no
+        time range are served from memory. Worth it when several topics are read in turn: the
+        mcap reader parses every record of a chunk whatever topic is asked for, so reading k
+        topics one by one parses each chunk k times.
+        """
+        wanted = [t for t in topics if t in self.topics]
+        if wanted:
+            self._prefetched = None
+            kept = [(a, b, t, bytes(d)) for a, b, t, d in self.raw(wanted)]
+            self._prefetched = (frozenset(wanted), kept)
+
     def raw(
         self,
         topics: Iterable[str] | str | None = None,
@@ -209,6 +224,12 @@ class LogReader:
         ``start_ns`` inclusive, ``end_ns`` exclusive; only chunks overlapping the range are read.
         """
         wanted = self._check_topics(topics)
+        cache = self._prefetched
+        if (cache is not None and wanted is not None and start_ns is None and end_ns is None
+                and set(wanted) <= cache[0]):
+            keep = set(wanted)
+            yield from (r for r in cache[1] if r[0] in keep)
+            return
         with open(self.path, "rb") as f:
             try:
                 reader = make_reader(f, validate_crcs=True)

@@ -18,6 +18,7 @@ from rosbags.typesys import Stores, get_typestore
 from pipeline.log import LogReader, LogWriter, seconds_to_ns
 from pipeline.messages import typestore
 from pipeline.provenance import Provenance
+from stages.errors import InputError
 from tests.pipeline._random_msgs import assert_msg_equal, random_message
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -110,6 +111,24 @@ def test_time_range_and_topic_selection(tmp_path: Path) -> None:
     assert all(m.topic == "/demo/pose" for m in got)
     times = [m.log_time_ns for m in r.messages()]
     assert times == sorted(times)
+
+
+def test_prefetch_serves_the_same_messages(tmp_path: Path) -> None:
+    """After prefetch, reading its topics (alone or together, in log order) gives exactly what a
+    fresh reader gives; a time range or another topic still reads the file."""
+    path = tmp_path / "r.mcap"
+    _write_sample(path)
+    fresh, r = LogReader(path), LogReader(path)
+    r.prefetch(["/demo/pose", "/demo/aperture", "/no/such/topic"])
+    for topics in ("/demo/pose", "/demo/aperture", ["/demo/aperture", "/demo/pose"]):
+        assert list(r.raw(topics)) == [(a, b, t, bytes(d)) for a, b, t, d in fresh.raw(topics)]
+    np.testing.assert_array_equal(r.poses("/demo/pose").position,
+                                  fresh.poses("/demo/pose").position)
+    t0 = r.start_ns
+    assert len(list(r.raw("/demo/pose", start_ns=t0 + 10**9, end_ns=t0 + 2 * 10**9))) == 100
+    assert len(list(r.raw("/sim/joint_states"))) == 500
+    with pytest.raises(InputError, match="no topic /nope"):
+        list(r.raw("/nope"))
 
 
 def test_same_input_gives_byte_identical_file(tmp_path: Path) -> None:
