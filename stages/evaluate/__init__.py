@@ -207,7 +207,7 @@ def headline(metrics: Sequence[Metric]) -> list[tuple[str, str]]:
     cards = []
     rmse = [v for v in values("reproduction.position_rmse_m") if v == v]
     if rmse:
-        cards.append((f"{float(np.median(rmse)) * 1e3:.2f} mm",
+        cards.append((f"{float(np.median(rmse)) * 1e3:.2g} mm",
                       f"median reproduction error ({len(rmse)} DMPs)"))
     lwr = next((m.value for m in metrics if m.item == "lwr"
                 and m.name == "generalization.path_error_m"), None)
