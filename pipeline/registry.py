@@ -69,21 +69,28 @@ def fetch(root: Path | None = None, registry: Path | None = None) -> int:
     wrong digest is downloaded again and replaced only by a copy that matches.
     """
     import pooch
+    import requests
 
-    pooch.get_logger().setLevel("WARNING")  # one summary line from main, not one per file
     root = root or data_dir()
+    logger = pooch.get_logger()
+    level = logger.level
+    logger.setLevel("WARNING")  # one summary line from main, not one per file
     n = 0
-    for e, status in check(root, registry):
-        if status == "ok":
-            continue
-        try:
-            pooch.retrieve(e.url, known_hash=f"sha256:{e.sha256}", fname=e.name,
-                           path=root / e.folder, progressbar=sys.stderr.isatty())
-        except Exception as exc:  # requests' HTTP/connection errors, pooch's digest ValueError
-            reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-            where = "" if e.url in reason else f" ({e.url})"
-            raise FetchError(f"{e.folder}/{e.name}: {reason}{where}") from None
-        n += 1
+    try:
+        for e, status in check(root, registry):
+            if status == "ok":
+                continue
+            try:
+                pooch.retrieve(e.url, known_hash=f"sha256:{e.sha256}", fname=e.name,
+                               path=root / e.folder, progressbar=sys.stderr.isatty())
+            # HTTP and connection errors, the digest check (ValueError), the file system
+            except (requests.RequestException, ValueError, OSError) as exc:
+                reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+                where = "" if e.url in reason else f" ({e.url})"
+                raise FetchError(f"{e.folder}/{e.name}: {reason}{where}") from None
+            n += 1
+    finally:
+        logger.setLevel(level)
     return n
 
 

@@ -122,6 +122,15 @@ def read_demo(reader: LogReader, prefix: str = "/demo") -> Demonstration:
         raise InputError(reader.name, f"no {pose_topic} or {joint_topic} topic (topics: {have})")
     reader.prefetch(f"{prefix}/{name}" for name in
                     ("pose", "joints", "aperture", "object/pose", "markers", "segments"))
+    try:
+        return _read_demo(reader, prefix)
+    finally:
+        reader.release()
+
+
+def _read_demo(reader: LogReader, prefix: str) -> Demonstration:
+    topics = reader.topics
+    pose_topic, joint_topic = f"{prefix}/pose", f"{prefix}/joints"
     start_ns = 0
     segments: list[Segment] = []
     seg_topic = f"{prefix}/segments"

@@ -207,11 +207,15 @@ class LogReader:
         mcap reader parses every record of a chunk whatever topic is asked for, so reading k
         topics one by one parses each chunk k times.
         """
+        self._prefetched = None
         wanted = [t for t in topics if t in self.topics]
         if wanted:
-            self._prefetched = None
             kept = [(a, b, t, bytes(d)) for a, b, t, d in self.raw(wanted)]
             self._prefetched = (frozenset(wanted), kept)
+
+    def release(self) -> None:
+        """Forget what :meth:`prefetch` kept (later reads go to the file again)."""
+        self._prefetched = None
 
     def raw(
         self,

@@ -15,8 +15,7 @@ import numpy as np
 from dmp import CartesianDMP, OrientationDMP
 from pipeline.codecs.dmp import MSGTYPE as DMP_MSGTYPE
 from pipeline.codecs.dmp import encode as encode_dmp
-from pipeline.log import LogWriter
-from pipeline.log._writer import seconds_to_ns
+from pipeline.log import LogWriter, seconds_to_ns
 from stages.demonstration import Demonstration
 from stages.errors import InputError
 from stages.fit import Primitive
@@ -38,8 +37,16 @@ def _query_start(seg: Demonstration) -> dict[str, dict[str, np.ndarray]]:
     return out
 
 
+#: (segment label, DOF group) -> (Generalizer, library Primitives, task parameters X, params)
+Models = dict[tuple[str, str], tuple[Any, list[Primitive], np.ndarray, list[dict[str, Any]]]]
+
+
 def queries(p: dict[str, Any], qdemo: Demonstration | None, labels: list[str],
-             models: dict) -> list[tuple[dict[str, np.ndarray], dict, int]]:
+            models: Models) -> list[tuple[dict[str, np.ndarray], dict, int]]:
+    """Every query as (task parameter per segment label, start entries per DOF group, start
+    time in ns): the ``queries`` of the parameters (start: the library's nearest, filled in by
+    :func:`write_query`) and, with ``query_from``, the recording's task parameter and its start
+    pose at the first generalized segment."""
     out = []
     d = next(iter(models.values()))[2].shape[1]
     for q in p["queries"]:
@@ -80,7 +87,7 @@ def _play(model: Any, dt: float) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     return t, {"Y": Y, "y0": Y[-1].copy()}
 
 
-def write_query(log: LogWriter, ns: str, labels: list[str], models: dict,
+def write_query(log: LogWriter, ns: str, labels: list[str], models: Models,
                  xs: dict[str, np.ndarray], start: dict, t0_ns: int, dt: float) -> None:
     """The DMPs of one query (every segment x DOF group) and their rollouts, back to back."""
     start = dict(start)

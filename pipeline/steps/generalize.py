@@ -84,6 +84,11 @@ def check_params(p: dict[str, Any]) -> dict[str, Any]:
             p[name] = [s for s in p[name].split(",") if s]
         if not (isinstance(p[name], list) and all(isinstance(s, str) for s in p[name])):
             raise InputError(None, f"{name} must be a list of segment labels")
+    p["absolute_goal"] = sorted(set(p["absolute_goal"]))  # a set: order changes nothing
+    if p["absolute_goal"] and (p["task_values"] or task_position_slice(p["task"]) is None):
+        raise InputError(None, "absolute_goal needs a task parameter with a position "
+                         "(object_start, object_end, hand_end or start): without one no goal "
+                         "moves with it")
     return p
 
 
@@ -258,8 +263,8 @@ def run(inputs: list[Path], output: Path, params: dict[str, Any], provenance: Pr
         for m in lwr_msgs:
             log.write("/lwr/model", LWR_MSGTYPE, m, 0)
         for k, (xs, start, t0_ns) in enumerate(queries):
-            _q.write_query(log, "" if k == 0 else f"/query_{k}", labels, models, xs, start, t0_ns,
-                         p["dt"])
+            _q.write_query(log, "" if k == 0 else f"/query_{k}", labels, models, xs, start,
+                           t0_ns, p["dt"])
         info: dict[str, Any] = {"segments": labels, "n_demos": len(fits),
                                 "queries": len(queries)}
         for (label, group), (g, *_rest) in models.items():

@@ -144,11 +144,14 @@ def _reproductions(ev: Evaluation, items: list, figures: bool, every: bool) -> N
               _num(v.get("position_max_m"), 1e3, 3), _num(v.get("orientation_rmse_deg"), 1, 3),
               _num(v.get("goal_error_m"), 1e3, 3), _num(v.get("duration_ratio"), 1, 3),
               _num(v.get("ldlj_gain")), _verdict(rows)] for rep, v, rows in items]
-    errors = [v.get("position_rmse_m", float("nan")) for _, v, _ in items]
-    finite = [e for e in errors if e == e]
-    worst = errors.index(max(finite)) if finite else -1
     paired = [i for i, (rep, _, _) in enumerate(items)
               if rep.demo is not None and rep.demo.position is not None]
+
+    def badness(i: int) -> float:  # a reproduction whose error is not a number is the worst
+        e = items[i][1].get("position_rmse_m", float("nan"))
+        return e if e == e else float("inf")
+
+    worst = max(paired, key=badness) if paired else -1
     sec = Section("Reproductions", f"{len(items)} DMP rollout(s); {len(paired)} against the "
                   "demonstration each was fitted to, on a common normalized time grid.",
                   table=(header, table))

@@ -13,9 +13,10 @@ import numpy as np
 
 from stages.evaluate._items import Reproduction, Simulation
 from stages.evaluate._metrics import (
+    COMPARE_SAMPLES,
     angle_between,
     normalized_time,
-    resample,
+    path_error,
     resample_quaternions,
     speed,
 )
@@ -58,18 +59,17 @@ def error_overview(reps: Sequence[Reproduction], worst: int) -> bytes:
     """Position error over normalized time of every reproduction with its demonstration: one
     thin line each, ``reps[worst]`` highlighted."""
     fig, ax = plt.subplots(figsize=(9, 3), layout="constrained")
-    u = np.linspace(0.0, 1.0, 300)
+    u = np.linspace(0.0, 1.0, COMPARE_SAMPLES)  # the grid of the reproduction metrics
     for i, rep in enumerate(reps):
-        d = rep.demo
-        err = np.linalg.norm(resample(normalized_time(d.t), d.position, u)
-                             - resample(normalized_time(rep.t), rep.position, u), axis=1)
-        if i == worst:
-            ax.plot(u, err * 1000, color=REPRO, lw=1.6, label=f"{rep.name} (largest)", zorder=3)
+        err = path_error(rep.demo.t, rep.demo.position, rep.t, rep.position, u) * 1000
+        if i == worst and len(reps) > 1:
+            ax.plot(u, err, color=REPRO, lw=1.6, label=f"{rep.name} (largest)", zorder=3)
         else:
-            ax.plot(u, err * 1000, color="0.6", lw=0.7)
+            ax.plot(u, err, color=REPRO if len(reps) == 1 else "0.6", lw=0.7)
     ax.set_xlabel("normalized time")
     ax.set_ylabel("position error (mm)")
-    ax.legend(fontsize=8)
+    if 0 <= worst < len(reps) and len(reps) > 1:
+        ax.legend(fontsize=8)
     ax.set_title(f"reproduction error of {len(reps)} DMP(s) against their demonstrations",
                  fontsize=10)
     return png(fig)

@@ -87,9 +87,20 @@ def log_dimensionless_jerk(t: np.ndarray, P: np.ndarray) -> float:
     return float(-np.log(T**3 / v_peak**2 * integral)) if integral > 0 else float("inf")
 
 
+#: samples of the normalized time grid reproductions are compared on
+COMPARE_SAMPLES = 500
+
+
+def path_error(t_ref: np.ndarray, P_ref: np.ndarray, t: np.ndarray, P: np.ndarray,
+               u: np.ndarray) -> np.ndarray:
+    """``|| P(u) - P_ref(u) ||`` at the normalized times ``u`` (both resampled linearly)."""
+    return np.linalg.norm(resample(normalized_time(t_ref), P_ref, u)
+                          - resample(normalized_time(t), P, u), axis=1)
+
+
 def compare_paths(
     t_ref: np.ndarray, P_ref: np.ndarray, Q_ref: np.ndarray | None,
-    t: np.ndarray, P: np.ndarray, Q: np.ndarray | None, samples: int = 500,
+    t: np.ndarray, P: np.ndarray, Q: np.ndarray | None, samples: int = COMPARE_SAMPLES,
 ) -> dict[str, float]:
     """Reproduction against a reference, both on a common normalized time grid.
 
@@ -98,8 +109,7 @@ def compare_paths(
     """
     u = np.linspace(0.0, 1.0, samples)
     ur, uu = normalized_time(t_ref), normalized_time(t)
-    A, B = resample(ur, P_ref, u), resample(uu, P, u)
-    d = np.linalg.norm(A - B, axis=1)
+    d = path_error(t_ref, P_ref, t, P, u)
     out = {
         "position_rmse_m": float(np.sqrt(np.mean(d**2))),
         "position_max_m": float(d.max()),

@@ -9,14 +9,15 @@ boundaries are the speed minima between them (cf. Flash & Hogan 1985, J. Neurosc
 minimum counts when boundaries are at least ``min_duration`` apart and
 
 - its prominence is at least ``prominence`` x peak speed (a marked slow-down), or
-- the hand *stops* there: its speed is at most ``stop`` x peak speed (by default the 3 % of the
-  onset/offset trimming rule) and its prominence at least ``2 stop`` x peak, so the speed rises to
-  three times the stop level on both sides (a movement on each side, not jitter at rest).
+- the hand *stops* there: its speed is at most ``stop`` x peak speed (default 3 %, the level of
+  the onset/offset trimming threshold) and its prominence at least :data:`STOP_RISE` x peak, so
+  the speed rises by at least 6 % of the peak on both sides (a movement on each side, not jitter
+  at rest).
 
 The second clause keeps a full stop between a slow sub-movement and a fast one: in ue_adl
-ADL002DL2 the hand rests on the cup at 1.01 s at 0.4 % of peak speed, but the slow reach before it
-makes the minimum's prominence 0.198 x peak, so the prominence rule alone merged the reach with
-the lift to the mouth.
+ADL002DL2 the hand rests on the cup 1.01 s after onset at 0.4 % of peak speed, but the slow reach
+before it makes the minimum's prominence 0.198 x peak, so the prominence rule alone merged the
+reach with the lift to the mouth.
 """
 
 from __future__ import annotations
@@ -30,6 +31,9 @@ from scipy.signal import find_peaks
 
 from stages.demonstration import Segment
 from stages.errors import InputError
+
+#: prominence (fraction of the peak speed) a stop needs: the rise on each side of it
+STOP_RISE = 0.06
 
 _START = ("start index", "start_index", "start", "start_frame")
 _END = ("end index", "end_index", "end", "end_frame")
@@ -112,7 +116,7 @@ def segments_from_speed(
         Shortest segment (s).
     stop : float
         Fraction of the peak speed at or below which a minimum is a stop; a stop needs a
-        prominence of only ``2 stop`` x peak. 0 turns the clause off.
+        prominence of only :data:`STOP_RISE` x peak. 0 turns the clause off.
 
     Returns
     -------
@@ -124,7 +128,7 @@ def segments_from_speed(
     dt = float(np.median(np.diff(t)))
     distance = max(1, round(min_duration / dt))
     peak = float(s.max())
-    floor = min(prominence, 2.0 * stop) if stop > 0 else prominence
+    floor = min(prominence, STOP_RISE) if stop > 0 else prominence
     minima, props = find_peaks(-s, prominence=floor * peak, distance=distance)
     keep = (props["prominences"] >= prominence * peak) | (s[minima] <= stop * peak)
     minima = minima[keep]

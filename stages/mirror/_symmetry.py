@@ -256,11 +256,18 @@ def axis_difference(
     since-onset) right and mirrored-left trials,
 
         gap_k    = sqrt( mean_t (pbar_L,k(t) - pbar_R,k(t))^2 )
-        spread_k = sqrt( mean_{trials, t} (p_k(t) - pbar_k(t))^2 )     (both arms, own arm's mean)
+        spread_k = sqrt( sum_{trials, t} (p_k(t) - pbar_k(t))^2 / (T (n_R - 1 + n_L - 1)) )
 
-    for axes k = x (forward), y (left), z (up). A systematic difference on one axis shows as a
-    gap beyond that axis's spread; mirroring errors show on y (a plane) or on x and y together
-    (a yaw of the frame).
+    for axes k = x (forward), y (left), z (up): the spread is the per-trial standard deviation
+    about each arm's own mean, pooled over both arms (n - 1 per arm: unbiased). If both arms'
+    trials came from one distribution, the gap would be about ``sqrt(1/n_R + 1/n_L)`` spreads
+    (0.63 with five a side). A systematic difference on one axis shows as a gap beyond that;
+    mirroring errors show on y (a plane) or on x and y together (a yaw of the frame).
+
+    Raises
+    ------
+    ValueError
+        With fewer than two trials of either arm.
 
     Returns
     -------
@@ -268,6 +275,8 @@ def axis_difference(
         ``gap_m``, ``spread_m`` (3 floats each) and ``start_gap_m`` (mean left start minus mean
         right start, 3 floats, in the absolute body frame).
     """
+    if len(rights) < 2 or len(mirrored_lefts) < 2:
+        raise ValueError("axis_difference needs at least two trials of each arm")
     r = [time_normalized(d, n)[0] for d in rights]
     left = [time_normalized(d, n)[0] for d in mirrored_lefts]
     start = np.mean([p[0] for p in left], axis=0) - np.mean([p[0] for p in r], axis=0)
@@ -276,6 +285,6 @@ def axis_difference(
     mr, ml = np.mean(r, axis=0), np.mean(left, axis=0)
     gap = np.sqrt(np.mean((ml - mr) ** 2, axis=0))
     dev = np.concatenate([np.asarray(r) - mr, np.asarray(left) - ml])
-    spread = np.sqrt(np.mean(dev**2, axis=(0, 1)))
+    dof = (len(r) - 1 + len(left) - 1) * dev.shape[1]
+    spread = np.sqrt(np.sum(dev**2, axis=(0, 1)) / dof)
     return {"gap_m": gap.tolist(), "spread_m": spread.tolist(), "start_gap_m": start.tolist()}
-

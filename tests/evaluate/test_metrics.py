@@ -111,3 +111,31 @@ def test_a_nan_value_fails_its_threshold() -> None:
 
     assert Metric("sim", "simulation.tracking_rms_mm", float("nan")).passed is False
     assert Metric("sim", "simulation.slip_mm", float("nan")).passed is None  # no threshold
+
+
+def test_detail_plots_go_to_the_worst_reproduction_a_nan_one_included() -> None:
+    """Three reproductions of one demonstration, 1 mm, 4 mm and 2 mm off: the 4 mm one gets the
+    detail plots and the others none; when one has diverged (NaN) it is the worst. A single
+    reproduction gets its plots without a "largest" label."""
+    t, P = _min_jerk()
+    Q = Rotation.identity(len(t)).as_quat()
+    demo = Demonstration(t=t, position=P, orientation=Q)
+
+    def rep(name: str, off: float) -> Reproduction:
+        return Reproduction(name, demo, t, P + np.array([off, 0.0, 0.0]), Q)
+
+    def detailed(reps: list) -> list[str]:
+        ev = evaluate(reproductions=reps)
+        return [s.title for s in ev.sections if s.title.startswith("Reproduction:")]
+
+    three = [rep("a", 0.001), rep("b", 0.004), rep("c", 0.002)]
+    assert detailed(three) == ["Reproduction: b (largest position error)"]
+    diverged = Reproduction("d", demo, t, np.full_like(P, np.nan), Q)
+    with np.errstate(invalid="ignore"):
+        assert detailed([*three, diverged]) == ["Reproduction: d (largest position error)"]
+    assert detailed(three[:1]) == ["Reproduction: a"]
+    everyone = evaluate(reproductions=three, details="all")
+    folded = [s.title for s in everyone.sections if s.collapsed]
+    assert folded == ["Reproduction: a", "Reproduction: c"]
+    with pytest.raises(ValueError, match="details must be one of"):
+        evaluate(reproductions=three, details="best")

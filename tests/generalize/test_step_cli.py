@@ -208,3 +208,6 @@ def test_absolute_goal_keeps_a_segments_goal_in_place(tmp_path: Path) -> None:
     with pytest.raises(InputError, match="absolute_goal: 'carry' is not a generalized segment"):
         run_step("generalize", fits, tmp_path / "bad.mcap", {**base, "absolute_goal": ["carry"]})
     assert not (tmp_path / "bad.mcap").exists()
+    with pytest.raises(InputError, match="absolute_goal needs a task parameter with a position"):
+        run_step("generalize", fits, tmp_path / "bad.mcap",
+                 {**base, "task": "config", "task_values": [[0.0]] * 4, "absolute_goal": ["lift"]})

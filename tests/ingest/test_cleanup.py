@@ -204,6 +204,8 @@ def test_a_full_stop_between_a_slow_and_a_fast_movement_is_a_boundary():
     segs = segments_from_speed(t, s)
     assert [g.end for g in segs] == [pytest.approx(stop), pytest.approx(t[-1])]
     assert len(segments_from_speed(t, s, stop=0.0)) == 1
+    for level in (0.01, 0.05, 0.1, 0.2):  # a higher stop level never cuts less
+        assert len(segments_from_speed(t, s, stop=level)) >= 2, level
 
 
 def test_missing_frame_rows_are_gaps():

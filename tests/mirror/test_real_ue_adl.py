@@ -87,7 +87,7 @@ def test_goal_comparison_still_sees_mirroring_errors(drinking, subject: str) -> 
 def test_where_the_difference_lies(drinking) -> None:
     """Since onset, per body axis. Two samples of 5 trials from one distribution give a gap of
     the means of about sqrt(1/5 + 1/5) = 0.63 spreads. ADL001: no axis beyond 1.5 spreads.
-    ADL002: the lateral (y) axis alone carries the difference, beyond 2 spreads (3x the null),
+    ADL002: the lateral (y) axis alone carries the difference, beyond 2 spreads (> 3x the null),
     and its mirrored left hand starts more than 5 cm nearer the midline than its right hand.
     That pattern is not one a reflection can make: a reflection is an isometry, so since onset
     an offset of the plane cancels, and a yaw or roll of it rotates the motion, moving x or z
@@ -111,8 +111,8 @@ def test_where_the_difference_lies(drinking) -> None:
     "chance: 95th percentile of random 5/5 splits 1.42, 1.17) and 1.88, 1.42 for ADL002 (above "
     "chance: 1.38, 1.23) (deviation_check, relative; absolute with the hand-cluster rotation "
     "fitted out: orientation 1.00 and 1.22, position 2.1 and 2.4 from the start placement; the "
-    "pairwise absolute comparison: 1.8-2.2). ADL002's excess is lateral only (y gap 44 mm vs 14 mm "
-    "spread; x, z within 1.2 spreads): its left hand starts 99 mm and reaches the mouth 42 mm "
+    "pairwise absolute comparison: 1.8-2.2). ADL002's excess is lateral only (y gap 44 mm vs 15 mm "
+    "spread; x, z within 1.1 spreads): its left hand starts 99 mm and reaches the mouth 42 mm "
     "nearer the midline than its right (test_where_the_difference_lies, bench_mirror.py)",
 )
 @pytest.mark.parametrize("subject", SUBJECTS)

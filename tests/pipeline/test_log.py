@@ -129,6 +129,16 @@ def test_prefetch_serves_the_same_messages(tmp_path: Path) -> None:
     assert len(list(r.raw("/sim/joint_states"))) == 500
     with pytest.raises(InputError, match="no topic /nope"):
         list(r.raw("/nope"))
+    # served from memory: with the file cut in half, the prefetched topics still read, and a
+    # read that needs the file (a time range) fails; after release, every read does
+    expected = list(fresh.raw("/demo/pose"))
+    path.write_bytes(path.read_bytes()[: path.stat().st_size // 2])
+    assert list(r.raw("/demo/pose")) == [(a, b, t, bytes(d)) for a, b, t, d in expected]
+    with pytest.raises(InputError):
+        list(r.raw("/demo/pose", start_ns=t0))
+    r.release()
+    with pytest.raises(InputError):
+        list(r.raw("/demo/pose"))
 
 
 def test_same_input_gives_byte_identical_file(tmp_path: Path) -> None:

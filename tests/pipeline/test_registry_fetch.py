@@ -30,8 +30,11 @@ class _Quiet(SimpleHTTPRequestHandler):
 
 
 @pytest.fixture
-def server(tmp_path: Path, data_dir: Path) -> Iterator[tuple[Path, str]]:
+def server(tmp_path: Path, data_dir: Path, monkeypatch: pytest.MonkeyPatch
+           ) -> Iterator[tuple[Path, str]]:
     """(served folder, base URL) with the two recordings under ADL001/."""
+    monkeypatch.setenv("NO_PROXY", "127.0.0.1")  # loopback never goes through a proxy
+    monkeypatch.setenv("no_proxy", "127.0.0.1")
     served = tmp_path / "served"
     (served / "ADL001").mkdir(parents=True)
     for name in NAMES:
