@@ -128,6 +128,7 @@ def collect(inputs: list[Path], digests: list[str]) -> dict[str, Any]:
     by_sha: dict[str, Any] = {}
     reproductions, simulations = [], []
     generalization: dict[str, dict[str, float]] = {}
+    by_segment: dict[str, dict[str, dict[str, float]]] = {}
     for (_, reader), name, digest in zip(readers, names, digests, strict=True):
         if "/demo/pose" in reader.topics or "/demo/joints" in reader.topics:
             demo = read_demo(reader)
@@ -142,9 +143,14 @@ def collect(inputs: list[Path], digests: list[str]) -> dict[str, Any]:
         loo = (prov.info.get("loo") if prov is not None else None) or {}
         for method, values in loo.items():
             generalization[method] = {k: float(v) for k, v in values.items()}
+        per = (prov.info.get("loo_by_segment") if prov is not None else None) or {}
+        for label, table in per.items():
+            by_segment[label] = {m: {k: float(v) for k, v in values.items()}
+                                 for m, values in table.items()}
     stages = [n.split(":", 1)[0] for n in names]
     return {"demos": demos, "reproductions": reproductions, "simulations": simulations,
-            "generalization": generalization or None, "stages": stages}
+            "generalization": generalization or None,
+            "generalization_by_segment": by_segment or None, "stages": stages}
 
 
 def _diagnostics(ev: Evaluation) -> Any:

@@ -60,6 +60,7 @@ def evaluate(
     reproductions: Sequence[Reproduction] = (),
     simulations: Sequence[Simulation] = (),
     generalization: Mapping[str, Mapping[str, float]] | None = None,
+    generalization_by_segment: Mapping[str, Mapping[str, Mapping[str, float]]] | None = None,
     extra: Sequence[Metric] = (),
     figures: bool = True,
     details: str = "worst",
@@ -77,6 +78,8 @@ def evaluate(
     generalization : mapping of method to {"path_error_m": .., "goal_error_m": ..}, optional
         Leave-one-out errors of LWR (key ``"lwr"``) and the baselines; gives the metric
         ``generalization.lwr_vs_best_baseline`` = LWR path error / best baseline's (< 1: LWR wins).
+    generalization_by_segment : mapping of segment label to such a mapping, optional
+        The same per segment (the means above are over segments): a table in the report.
     extra : sequence of Metric
         Metrics other stages computed, reported as they are.
     figures : bool
@@ -113,7 +116,7 @@ def evaluate(
     if rep_rows:
         _reproductions(ev, rep_rows, figures, details == "all")
     if generalization:
-        _generalization(ev, generalization, figures)
+        _generalization(ev, generalization, figures, generalization_by_segment or {})
     sim_rows = []
     for sim in simulations:
         rows = metrics_from(sim.name, "simulation", simulation_metrics(sim))
@@ -180,7 +183,7 @@ def _simulations(ev: Evaluation, items: list, figures: bool) -> None:
     def value(rows: Sequence[Metric], name: str) -> float | None:
         return next((m.value for m in rows if m.name == f"simulation.{name}"), None)
 
-    header = ["simulation", "lifted (m)", "held at end", "held (s)", "slip (mm)",
+    header = ["simulation", "lifted (m)", "held at end", "above 0.15 m at the end (s)", "slip (mm)",
               "tracking RMS (mm)", "max joint speed / limit", "result"]
     table = [[sim.name, _num(value(rows, "lifted_height_m"), 1, 3),
               "yes" if value(rows, "held_at_end") == 1.0 else "no",
@@ -226,8 +229,8 @@ def headline(metrics: Sequence[Metric]) -> list[tuple[str, str]]:
     return cards
 
 
-def _generalization(ev: Evaluation, table: Mapping[str, Mapping[str, float]], figures: bool
-                    ) -> None:
+def _generalization(ev: Evaluation, table: Mapping[str, Mapping[str, float]], figures: bool,
+                    by_segment: Mapping[str, Mapping[str, Mapping[str, float]]]) -> None:
     for method, values in table.items():
         ev.metrics += metrics_from(method, "generalization", dict(values))
     if "lwr" in table:
@@ -235,17 +238,27 @@ def _generalization(ev: Evaluation, table: Mapping[str, Mapping[str, float]], fi
         if baselines:
             ratio = table["lwr"]["path_error_m"] / min(baselines)
             ev.metrics.append(Metric("lwr", "generalization.lwr_vs_best_baseline", ratio))
+    methods = list(table)
+    sec = Section("Generalization (leave-one-out)",
+                  "Mean position error of each held-out demonstration predicted from its task "
+                  "parameter, along the path and at the goal (mm)"
+                  + (", per segment and (last row) averaged over them." if by_segment else "."))
+    if by_segment:
+        header = ["segment"] + [f"{m} {what}" for m in methods for what in ("path", "goal")]
+
+        def cells(t: Mapping[str, Mapping[str, float]]) -> list[str]:
+            return [_num(t.get(m, {}).get(k), 1e3, 1) for m in methods
+                    for k in ("path_error_m", "goal_error_m")]
+
+        rows = [[label, *cells(t)] for label, t in by_segment.items()]
+        sec.table = (header, [*rows, ["mean", *cells(table)]])
+    ev.sections.append(sec)
     if figures:
-        methods = list(table)
         groups = {key: [table[m].get(key, float("nan")) * 1000 for m in methods]
                   for key in ("path_error_m", "goal_error_m")}
-        ev.sections.append(Section(
-            "Generalization (leave-one-out)",
-            "Mean position error of each held-out demonstration predicted from its task "
-            "parameter, along the path and at the goal (mm).",
-            [("image/png", fig.bars("LWR vs baselines", methods,
-                                    {k.replace("_m", " (mm)"): v for k, v in groups.items()},
-                                    "error (mm)"))]))
+        sec.images.append(("image/png", fig.bars(
+            "LWR vs baselines", methods,
+            {k.replace("_m", " (mm)"): v for k, v in groups.items()}, "error (mm)")))
 
 
 def report_html(ev: Evaluation, title: str = "imitate report", subtitle: str = "") -> str:

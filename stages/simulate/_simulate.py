@@ -51,8 +51,8 @@ class ControlParams:
         default ``"similarity"``: the robot's lift (0.2 m up) differs in direction and length
         from a human transport (to the mouth: ~0.45 m up, back and inwards), and the DMP's own
         goal change then bends the lift into a horizontal drag of the grasped bottle; mapped
-        by similarity it stays a lift (19 of 20 real ue_adl drinking trials lifted and held vs
-        18 with ``"dmp"``; benchmarks/bench_simulate.py).
+        by similarity it stays a lift (all 20 real ue_adl drinking trials lifted and held vs
+        18 with ``"dmp"``; benchmarks/bench_simulate.py --real [--mapping dmp]).
     speed_margin : fraction of the joint speed limits the reference may use.
     close_time, hold_time : s.
     finger_speed : rad/s commanded to the finger velocity actuators when opening/closing.

@@ -139,3 +139,21 @@ def test_detail_plots_go_to_the_worst_reproduction_a_nan_one_included() -> None:
     assert folded == ["Reproduction: a", "Reproduction: c"]
     with pytest.raises(ValueError, match="details must be one of"):
         evaluate(reproductions=three, details="best")
+
+
+def test_generalization_table_per_segment_and_mean() -> None:
+    """The leave-one-out errors per segment are one table row each (mm), then their mean."""
+    seg = {"reach": {"lwr": {"path_error_m": 0.006, "goal_error_m": 0.0003},
+                     "nearest": {"path_error_m": 0.008, "goal_error_m": 0.0004}},
+           "lift": {"lwr": {"path_error_m": 0.026, "goal_error_m": 0.022},
+                    "nearest": {"path_error_m": 0.027, "goal_error_m": 0.018}}}
+    mean = {m: {k: (seg["reach"][m][k] + seg["lift"][m][k]) / 2 for k in seg["reach"][m]}
+            for m in ("lwr", "nearest")}
+    ev = evaluate(generalization=mean, generalization_by_segment=seg, figures=False)
+    (sec,) = [s for s in ev.sections if s.title.startswith("Generalization")]
+    header, rows = sec.table
+    assert header == ["segment", "lwr path", "lwr goal", "nearest path", "nearest goal"]
+    assert rows == [["reach", "6.0", "0.3", "8.0", "0.4"], ["lift", "26.0", "22.0", "27.0", "18.0"],
+                    ["mean", "16.0", "11.2", "17.5", "9.2"]]
+    ratio = [m.value for m in ev.metrics if m.name == "generalization.lwr_vs_best_baseline"]
+    assert ratio == [pytest.approx(0.016 / 0.0175)]
