@@ -18,12 +18,13 @@ value ``s_min < eps`` (Nakamura & Hanafusa), else ``lambda^2 = lambda_min^2``.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
-from dmp._so3 import so3_log
+from dmp._so3 import so3_log_single
 from stages.simulate._scene import Scene
 
 
@@ -88,7 +89,9 @@ class ArmKinematics:
             Pose error ``[dp, drot]`` *before* the step.
         """
         p, R = self.forward(q)
-        e = np.concatenate([p_target - p, so3_log(R_target @ R.T)])
+        e = np.empty(6)
+        e[:3] = p_target - p
+        e[3:] = so3_log_single(R_target @ R.T)  # plain floats: this runs once per IK step
         J = self.jacobian()
         free = np.ones(6, dtype=bool)
         dq = np.zeros(6)
@@ -137,7 +140,7 @@ def solve(kin: ArmKinematics, p_target: np.ndarray, R_target: np.ndarray, q0: np
         q = q_next
     p, R = kin.forward(q)
     pe = float(np.linalg.norm(p_target - p))
-    re = float(np.linalg.norm(so3_log(R_target @ R.T)))
+    re = math.hypot(*so3_log_single(R_target @ R.T))
     return IKResult(q, pe, re, pe <= tol_position and re <= tol_rotation, max_iterations)
 
 
@@ -164,5 +167,5 @@ def track(kin: ArmKinematics, P: np.ndarray, R: np.ndarray, q0: np.ndarray,
             q, _e = kin.step(q, P[i], R[i])
         p, Rq = kin.forward(q)
         Qj[i] = q
-        err[i] = np.linalg.norm(P[i] - p), np.linalg.norm(so3_log(R[i] @ Rq.T))
+        err[i] = np.linalg.norm(P[i] - p), math.hypot(*so3_log_single(R[i] @ Rq.T))
     return Qj, err
