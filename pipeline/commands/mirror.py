@@ -68,9 +68,10 @@ from pipeline.steps import run_step
     "--body-frame",
     default="auto",
     show_default=True,
-    metavar="auto|torso|capture",
-    help="auto: body frame from torso markers when present; torso: require them; "
-    "capture: keep the capture frame.",
+    metavar="auto|torso|moving|capture",
+    help="auto: body frame from torso markers when present, rebuilt at every sample when the "
+    "trunk turns (> 30 deg) or walks (> 0.25 m); torso: a fixed one, required; moving: the "
+    "per-sample one, required (the hand relative to the trunk); capture: keep the capture frame.",
 )
 @click.option(
     "--hand-flip",

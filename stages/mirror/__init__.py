@@ -27,12 +27,23 @@ from typing import Any
 
 import numpy as np
 
+from dmp._so3 import quat_from_matrix
 from stages.demonstration import Demonstration
 from stages.errors import InputError
 from stages.mirror._arm import ARMS, REFLECT, check_choice, detect_arm, should_reflect
-from stages.mirror._body_frame import BodyFrame, auto_up, estimate_body_frame, up_vector
+from stages.mirror._body_frame import (
+    MOVING_TRAVEL_M,
+    MOVING_YAW_DEG,
+    BodyFrame,
+    MovingFrame,
+    auto_up,
+    estimate_body_frame,
+    estimate_moving_frame,
+    torso_motion,
+    up_vector,
+)
 from stages.mirror._handedness import FLIP_AXES, HANDEDNESS, handedness_plane
-from stages.mirror._plane import Plane, estimate_sagittal_plane, parse_plane
+from stages.mirror._plane import Plane, estimate_sagittal_plane, parse_plane, torso_markers
 from stages.mirror._reflection import (
     HAND_FLIPS,
     matrix_to_quat,
@@ -56,7 +67,7 @@ DEFAULTS: dict[str, Any] = {
     "body_frame": "auto",
     "hand_flip": "auto",
 }
-BODY_FRAMES = ("auto", "torso", "capture")
+BODY_FRAMES = ("auto", "torso", "moving", "capture")
 #: fallback for logs without ``info["hand_frame_flip"]`` (written before ingest set it): the key
 #: ingest sets when the hand pose is a marker-cluster fit (stages/ingest/_ingest.py)
 CLUSTER_FIT_KEY = "fit_residual_filtered_rms_mm"
@@ -97,12 +108,39 @@ def reflect_demo(demo: Demonstration, plane: Plane, hand_flip: str, rename: bool
     )
 
 
-def to_body_frame(demo: Demonstration, frame: BodyFrame) -> Demonstration:
-    """Express every channel in ``frame``: p_b = B (p - o), R_b = B R."""
-    qb = matrix_to_quat(frame.rotation)
+def to_body_frame(demo: Demonstration, frame: BodyFrame | MovingFrame) -> Demonstration:
+    """Express every channel in ``frame``: p_b = B (p - o), R_b = B R (per sample for a
+    :class:`MovingFrame`)."""
+    if isinstance(frame, MovingFrame):
+        qb = quat_from_matrix(frame.rotation)
+    else:
+        qb = matrix_to_quat(frame.rotation)
     return _map(
         demo, frame.points, lambda q: rotate_quaternions(qb, q), lambda q: rotate_quaternions(qb, q)
     )
+
+
+def _moving(body_frame: str, demo: Demonstration, up: np.ndarray) -> tuple[bool, dict | None]:
+    """Whether the body frame is built per sample, and the trunk's motion (for the info)."""
+    if body_frame == "capture":
+        return False, None
+    motion = torso_motion(demo.markers, up)
+    if body_frame in ("torso", "moving"):
+        return body_frame == "moving", motion
+    turns = motion is not None and (motion["yaw_range_deg"] > MOVING_YAW_DEG
+                                    or motion["travel_m"] > MOVING_TRAVEL_M)
+    return turns, motion
+
+
+def _first_sample(markers: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The markers at the first sample where every torso pair is present (or the first)."""
+    pairs, midline = torso_markers(markers)
+    names = [n for p in pairs for n in p] + midline
+    ok = np.ones(len(next(iter(markers.values()))), dtype=bool)
+    for n in names:
+        ok &= np.all(np.isfinite(markers[n]), axis=1)
+    k = int(np.argmax(ok)) if ok.any() else 0
+    return {n: v[k:k + 1] for n, v in markers.items()}
 
 
 def _resolve_up(up: str, demo: Demonstration) -> tuple[np.ndarray, str]:
@@ -167,9 +205,12 @@ def mirror(demo: Demonstration, **params: Any) -> Demonstration:
         The capture's vertical (``x``, ``y``, ``z``, ``-x``, ...); ``auto`` takes
         ``info["up_axis"]`` from ingest, else the capture axis nearest the trunk's long axis
         (e.g. BVH ``Hips -> Head``: y), else ``z``.
-    body_frame : {"auto", "torso", "capture"}
-        ``auto`` builds the body frame when torso markers exist, ``torso`` requires it,
-        ``capture`` keeps the capture frame.
+    body_frame : {"auto", "torso", "moving", "capture"}
+        ``torso`` requires a fixed body frame (time-averaged torso markers); ``moving`` builds it
+        at every sample (the hand relative to the trunk; for a demonstrator who walks or turns);
+        ``auto`` builds one when torso markers exist, per sample when the trunk turns through
+        more than 30 degrees or moves more than 0.25 m (:mod:`stages.mirror._body_frame`), else
+        fixed; ``capture`` keeps the capture frame.
     hand_flip : {"auto", "conjugate", "x", "y", "z"}
         The hand-frame convention of the reflection (see :mod:`stages.mirror._reflection`);
         ``auto`` takes ``info["hand_frame_flip"]`` from ingest, else ``z`` for ingest's
@@ -203,9 +244,17 @@ def mirror(demo: Demonstration, **params: Any) -> Demonstration:
     arm, info["arm_decided"] = detect_arm(demo, p["arm"], up)
     reflected = should_reflect(arm, p["target_arm"], p["reflect"])
     info.update(arm_in=arm, reflected=reflected)
+    moving, motion = _moving(p["body_frame"], demo, up)
     if reflected:
         hand_flip, info["hand_flip"] = _resolve_hand_flip(p["hand_flip"], demo)
-        if explicit_plane is None:
+        if explicit_plane is None and moving:
+            # no fixed sagittal plane for a trunk that turns: take the one at a single sample
+            # (the per-sample body frame removes whichever plane was used)
+            plane, plane_info = estimate_sagittal_plane(_first_sample(demo.markers), up=up,
+                                                        source=source)
+            plane_info = {**plane_info, "at": "the first sample with every torso pair (the "
+                          "body frame is per sample, so the plane does not change the result)"}
+        elif explicit_plane is None:
             plane, plane_info = estimate_sagittal_plane(demo.markers, up=up, source=source)
         else:
             plane, plane_info = explicit_plane, {"source": f"given ({p['plane']})"}
@@ -221,11 +270,23 @@ def mirror(demo: Demonstration, **params: Any) -> Demonstration:
             info["segments"] = "labels kept as they were: " + ", ".join(sided)
     info["arm_out"] = arm
 
-    frame, frame_info = None, {"frame": "capture", "reason": "--body-frame capture"}
+    frame: BodyFrame | MovingFrame | None = None
+    frame_info: dict[str, Any] = {"frame": "capture", "reason": "--body-frame capture"}
     if p["body_frame"] != "capture":
-        frame, frame_info = estimate_body_frame(demo.markers, up, source)
-        if frame is None and p["body_frame"] == "torso":
-            raise InputError(source, "--body-frame torso: " + str(frame_info["reason"]))
+        estimate = estimate_moving_frame if moving else estimate_body_frame
+        frame, frame_info = estimate(demo.markers, up, source)
+        if frame is None and p["body_frame"] in ("torso", "moving"):
+            raise InputError(source, f"--body-frame {p['body_frame']}: "
+                             + str(frame_info["reason"]))
+        if motion is not None:
+            frame_info = {**frame_info, "torso_motion": motion}
+            if moving and p["body_frame"] == "auto":
+                frame_info["moving_why"] = (
+                    f"the trunk turns through {motion['yaw_range_deg']:.0f} deg and moves up "
+                    f"to {motion['travel_m']:.2f} m from its mean position (limits "
+                    f"{MOVING_YAW_DEG:g} deg, {MOVING_TRAVEL_M:g} m): a fixed frame would "
+                    "average a moving body, so the hand is expressed relative to the trunk at "
+                    "every sample")
     info["body_frame"] = frame_info
     if frame is not None:
         demo = to_body_frame(demo, frame)

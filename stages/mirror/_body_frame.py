@@ -16,6 +16,14 @@ the sternum marker sits in front of and only a little below the shoulder cluster
 for the whole demonstration (means over time) is used, not a per-sample torso frame, because a
 robot's base does not move with the demonstrator's trunk.
 
+A demonstrator who walks or turns (CMU BVH 01_01 turns by 172 degrees and travels 1.8 m) has no
+fixed sagittal plane: the time-averaged shoulder line is then meaningless. For such recordings
+:func:`estimate_moving_frame` builds the same frame at every sample, ``B(t)``, ``o(t)``, and a
+demonstration is expressed relative to the trunk, ``p_b(t) = B(t) (p(t) - o(t))``; mirror's
+``body_frame="auto"`` picks it when the trunk turns through more than :data:`MOVING_YAW_DEG` or
+its origin moves more than :data:`MOVING_TRAVEL_M` from its mean position (the seated and standing
+demonstrations here stay within 10 degrees and 2.1 cm: ue_adl, the synthetic demos).
+
 Midline markers are used only as a check: a front marker (STRN, XIPH, CLAV, STER) should not lie
 more than 3 cm behind the origin and a back marker (C7, T1, T8, T10, Back top) not more than 3 cm
 in front of it (a back marker can be level with a pair of back markers); the distances and any
@@ -42,6 +50,11 @@ _LOWER = ("HIPS", "PELVIS", "SACR", "LOWERBACK", "T10", "XIPH")
 CHECK_MARGIN = 0.03
 #: the trunk axis is snapped to the nearest capture axis when within this angle (deg)
 SNAP_DEG = 45.0
+#: mirror's ``body_frame="auto"`` takes the per-sample frame when the trunk turns through more
+#: than this (deg)
+MOVING_YAW_DEG = 30.0
+#: ... or its origin moves farther than this (m) from its mean
+MOVING_TRAVEL_M = 0.25
 _FRONT = frozenset({"STRN", "STER", "STERNUM", "XIPH", "CLAV"})
 _BACK = frozenset({"C7", "T1", "T8", "T10", "BACKTOP"})
 
@@ -193,3 +206,114 @@ def estimate_body_frame(
         "midline_checks": checks,
     }
     return BodyFrame(rotation, origin, info), info
+
+
+@dataclass(frozen=True)
+class MovingFrame:
+    """The body frame at every sample: p_b(t) = rotation[t] @ (p(t) - origin[t]).
+
+    Attributes
+    ----------
+    rotation : ndarray, shape (T, 3, 3)
+        Rows are the body axes x (forward), y (left), z (up) in capture coordinates.
+    origin : ndarray, shape (T, 3)
+    info : dict
+    """
+
+    rotation: np.ndarray
+    origin: np.ndarray
+    info: dict[str, Any] = field(default_factory=dict)
+
+    def points(self, p: np.ndarray) -> np.ndarray:
+        """Capture points (T, 3), one per sample, in the body frame of their sample."""
+        d = np.asarray(p, dtype=float) - self.origin
+        return np.einsum("tij,tj->ti", self.rotation, d)
+
+
+def _fill(a: np.ndarray) -> np.ndarray:
+    """Rows with NaN filled by linear interpolation in time (held at the ends)."""
+    ok = np.all(np.isfinite(a), axis=1)
+    if ok.all():
+        return a
+    k = np.arange(len(a))
+    return np.column_stack([np.interp(k, k[ok], a[ok, j]) for j in range(a.shape[1])])
+
+
+def torso_track(markers: Mapping[str, np.ndarray], up: np.ndarray
+                ) -> tuple[np.ndarray, np.ndarray, list[tuple[str, str]]] | None:
+    """Per sample, the pair midpoint origin (T, 3) and the left-right line sum_k (L_k - R_k)
+    (T, 3, not yet levelled), and the pairs.
+
+    Means over the torso pairs present at each sample; samples with none are interpolated.
+    None when no pair has samples.
+    """
+    pairs, _ = torso_markers(markers)
+    if not pairs:
+        return None
+    L = np.stack([np.asarray(markers[a], dtype=float) for a, _ in pairs])
+    R = np.stack([np.asarray(markers[b], dtype=float) for _, b in pairs])
+    ok = np.all(np.isfinite(L), axis=2) & np.all(np.isfinite(R), axis=2)  # (K, T)
+    if not ok.any(axis=0).any():
+        return None
+    w = ok[..., None].astype(float)
+    n = np.maximum(w.sum(axis=0), 1.0)
+    mid = np.where(ok.any(axis=0)[:, None], (np.nan_to_num((L + R) / 2) * w).sum(axis=0) / n,
+                   np.nan)  # fmt: skip
+    s = np.where(ok.any(axis=0)[:, None], (np.nan_to_num(L - R) * w).sum(axis=0), np.nan)
+    return _fill(mid), _fill(s), pairs
+
+
+def _level(s: np.ndarray, z: np.ndarray) -> np.ndarray:
+    return s - np.outer(s @ z, z)
+
+
+def torso_motion(markers: Mapping[str, np.ndarray], up: np.ndarray) -> dict[str, float] | None:
+    """How far the trunk moves: ``travel_m`` (largest distance of the pair midpoint from its
+    mean position) and ``yaw_range_deg`` (the range of angles, unwrapped, through which the
+    level left-right line turns about ``up``); None without torso pairs."""
+    track = torso_track(markers, up)
+    if track is None:
+        return None
+    mid, s, _ = track
+    z = np.asarray(up, dtype=float) / np.linalg.norm(up)
+    s = _level(s, z)
+    ref = s.mean(axis=0)
+    if np.linalg.norm(ref) < 1e-9:  # turned about half-way round: take the first sample's
+        ref = s[0]
+    if np.linalg.norm(ref) < 1e-9:  # the vertical is along the left-right line (a wrong --up:
+        return None                 # the body frame says so)
+    ref = ref / np.linalg.norm(ref)
+    yaw = np.degrees(np.unwrap(np.arctan2(np.cross(ref, s) @ z, s @ ref)))
+    travel = np.linalg.norm(mid - mid.mean(axis=0), axis=1)
+    return {"travel_m": float(travel.max()), "yaw_range_deg": float(np.ptp(yaw))}
+
+
+def estimate_moving_frame(
+    markers: Mapping[str, np.ndarray], up: np.ndarray, source: str | None = None
+) -> tuple[MovingFrame | None, dict[str, Any]]:
+    """The body frame at every sample (module docstring), or None (and why) without torso pairs.
+
+    Raises
+    ------
+    InputError
+        When the vertical is (nearly) along the torso's left-right line at some sample.
+    """
+    track = torso_track(markers, up)
+    if track is None:
+        return None, {"frame": "capture", "reason": "no left/right pair of torso markers: kept "
+                      "the capture frame"}
+    mid, raw, pairs = track
+    z = np.asarray(up, dtype=float) / np.linalg.norm(up)
+    s = _level(raw, z)
+    norm = np.linalg.norm(s, axis=1)
+    if not np.median(norm / np.maximum(np.linalg.norm(raw, axis=1), 1e-300)) >= 0.5 or \
+            not np.all(norm > 1e-9):
+        raise InputError(source, f"the vertical {np.round(z, 3).tolist()} is within 60 degrees "
+                         "of the torso's left-right line: pass the capture's up axis with --up")
+    y = s / norm[:, None]
+    x = np.cross(y, z)
+    rotation = np.stack([x, y, np.broadcast_to(z, x.shape)], axis=1)
+    info = {"frame": "body", "moving": True, "pairs": [list(p) for p in pairs],
+            "up": [float(v) for v in z]}
+    return MovingFrame(rotation, mid, info), info
+

@@ -27,7 +27,7 @@ def test_trim_matches_independent_3_percent_rule(data_dir):
     assert abs(d.t[0] - onset) <= 0.05
     assert abs(d.t[-1] - offset) <= 0.05
     # the database's own processed file (trimmed by the same rule) has 572 rows at 100 Hz
-    rows = sum(1 for _ in open(data_dir / "ue_adl" / "ADL001DR1angles.csv")) - 1
+    rows = len((data_dir / "ue_adl" / "ADL001DR1angles.csv").read_text().splitlines()) - 1
     assert abs(d.n_samples - rows) <= 5
     assert d.info["trim"]["reference"] == "RFTP"
 

@@ -51,7 +51,7 @@ def test_plane_auto_without_torso_markers(synth) -> None:
         ({"target_arm": "auto"}, "--target-arm must be left or right, not 'auto'"),
         ({"reflect": "yes"}, "--reflect must be auto, always or never, not 'yes'"),
         ({"hand_flip": "w"}, "--hand-flip must be auto, conjugate, x, y or z, not 'w'"),
-        ({"body_frame": "lab"}, "--body-frame must be auto, torso or capture, not 'lab'"),
+        ({"body_frame": "lab"}, "--body-frame must be auto, torso, moving or capture, not 'lab'"),
         ({"mirror_plane": "yz"}, "unknown mirror parameter(s): mirror_plane"),
     ],
 )

@@ -204,13 +204,13 @@ with LogWriter(sys.argv[1], Provenance("t", {}, [])) as log:
 
 def test_sigkill_mid_write_leaves_no_output(tmp_path: Path) -> None:
     out = tmp_path / "killed.mcap"
-    proc = subprocess.Popen([sys.executable, "-c", _KILL_SCRIPT, str(out)], cwd=ROOT,
-                            stdout=subprocess.PIPE, text=True)
-    assert proc.stdout is not None
-    assert proc.stdout.readline().strip() == "writing"
-    assert proc.stdout.readline().strip() == "written"  # bytes on disk, not yet renamed
-    os.kill(proc.pid, signal.SIGKILL)
-    proc.wait(timeout=30)
+    with subprocess.Popen([sys.executable, "-c", _KILL_SCRIPT, str(out)], cwd=ROOT,
+                          stdout=subprocess.PIPE, text=True) as proc:
+        assert proc.stdout is not None
+        assert proc.stdout.readline().strip() == "writing"
+        assert proc.stdout.readline().strip() == "written"  # bytes on disk, not yet renamed
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=30)
     assert not out.exists()
     stale = list(tmp_path.glob(".killed.mcap.*.tmp"))
     assert len(stale) == 1  # the dead writer's temp file, never the output

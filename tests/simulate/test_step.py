@@ -138,6 +138,6 @@ def test_replay_render_draws_logged_states(runs, tmp_path):
 
     gif = tmp_path / "out.gif"
     assert imitate("replay", runs / "sim.mcap", "--render", gif, "--fps", "1") == 0
-    im = Image.open(gif)
     duration = LogReader(runs / "sim.mcap").joint_states("/sim/joint_states").t_ns[-1] / 1e9
-    assert im.n_frames == int(np.floor(duration)) + 1  # one logged state per second
+    with Image.open(gif) as im:
+        assert im.n_frames == int(np.floor(duration)) + 1  # one logged state per second
