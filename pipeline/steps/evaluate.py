@@ -2,11 +2,13 @@
 
 Each input is recognised by its topics: ingest and mirror logs give demonstrations, fit and
 generalize logs reproductions (``/dmp/rollout/pose``), paired with the demonstration they were
-fitted to when that log is among the inputs (by its sha256 in the fit's provenance; compared
-over the time span the rollout covers), simulate logs the ``/sim/*`` states and
-``/sim/metrics``; generalize logs may carry leave-one-out errors in their provenance info
-(``loo``). ``/eval/metrics`` holds one ``diagnostic_msgs/msg/DiagnosticStatus`` per item (level
-OK when every check passes, ERROR when one fails, values = the metrics as KeyValue).
+fitted to when that log is among the inputs (by its sha256 in the fit's provenance; compared over
+the time span the rollout covers), simulate logs the ``/sim/*`` states and ``/sim/metrics``;
+generalize logs may carry leave-one-out errors in their provenance info (``loo``,
+``loo_by_segment``: taken from the first input that has them; the generalize logs of one pipeline
+share their library, so they all carry the same). ``/eval/metrics`` holds one
+``diagnostic_msgs/msg/DiagnosticStatus`` per item (level OK when every check passes, ERROR when one
+fails, values = the metrics as KeyValue).
 """
 
 from __future__ import annotations
@@ -141,12 +143,13 @@ def collect(inputs: list[Path], digests: list[str]) -> dict[str, Any]:
             simulations.append(_simulation(name, reader))
         prov = reader.provenance
         loo = (prov.info.get("loo") if prov is not None else None) or {}
-        for method, values in loo.items():
-            generalization[method] = {k: float(v) for k, v in values.items()}
-        per = (prov.info.get("loo_by_segment") if prov is not None else None) or {}
-        for label, table in per.items():
-            by_segment[label] = {m: {k: float(v) for k, v in values.items()}
-                                 for m, values in table.items()}
+        if loo and not generalization:  # the first generalize log that has them, both tables
+            generalization = {m: {k: float(v) for k, v in values.items()}
+                              for m, values in loo.items()}
+            per = prov.info.get("loo_by_segment") or {}
+            by_segment = {label: {m: {k: float(v) for k, v in values.items()}
+                                  for m, values in table.items()}
+                          for label, table in per.items()}
     stages = [n.split(":", 1)[0] for n in names]
     return {"demos": demos, "reproductions": reproductions, "simulations": simulations,
             "generalization": generalization or None,

@@ -17,6 +17,7 @@ import numpy as np
 from stages.demonstration import Demonstration
 from stages.evaluate import _figures as fig
 from stages.evaluate._items import (
+    LIFT_HOLD,
     Reproduction,
     Simulation,
     demo_metrics,
@@ -183,7 +184,8 @@ def _simulations(ev: Evaluation, items: list, figures: bool) -> None:
     def value(rows: Sequence[Metric], name: str) -> float | None:
         return next((m.value for m in rows if m.name == f"simulation.{name}"), None)
 
-    header = ["simulation", "lifted (m)", "held at end", "above 0.15 m at the end (s)", "slip (mm)",
+    header = ["simulation", "lifted (m)", "held at end",
+              f"held >= {LIFT_HOLD:g} m above its start at the end (s)", "slip (mm)",
               "tracking RMS (mm)", "max joint speed / limit", "result"]
     table = [[sim.name, _num(value(rows, "lifted_height_m"), 1, 3),
               "yes" if value(rows, "held_at_end") == 1.0 else "no",
@@ -252,7 +254,8 @@ def _generalization(ev: Evaluation, table: Mapping[str, Mapping[str, float]], fi
 
         rows = [[label, *cells(t)] for label, t in by_segment.items()]
         sec.table = (header, [*rows, ["mean", *cells(table)]])
-    ev.sections.append(sec)
+    if figures or by_segment:
+        ev.sections.append(sec)
     if figures:
         groups = {key: [table[m].get(key, float("nan")) * 1000 for m in methods]
                   for key in ("path_error_m", "goal_error_m")}

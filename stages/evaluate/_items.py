@@ -73,7 +73,11 @@ def reproduction_metrics(rep: Reproduction) -> dict[str, float]:
     return out
 
 
-def simulation_metrics(sim: Simulation, lift_hold: float = 0.15, max_slip: float = 0.02
+#: height (m) above its start the bottle must be held at (``simulation_metrics``)
+LIFT_HOLD = 0.15
+
+
+def simulation_metrics(sim: Simulation, lift_hold: float = LIFT_HOLD, max_slip: float = 0.02
                        ) -> dict[str, Any]:
     """Lifted height, held duration, tracking error and slip, computed from the logged states.
 

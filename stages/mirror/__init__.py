@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from dmp._so3 import quat_from_matrix
+from dmp._so3 import quat_continuous, quat_from_matrix
 from stages.demonstration import Demonstration
 from stages.errors import InputError
 from stages.mirror._arm import ARMS, REFLECT, check_choice, detect_arm, should_reflect
@@ -112,9 +112,13 @@ def to_body_frame(demo: Demonstration, frame: BodyFrame | MovingFrame) -> Demons
     """Express every channel in ``frame``: p_b = B (p - o), R_b = B R (per sample for a
     :class:`MovingFrame`)."""
     if isinstance(frame, MovingFrame):
-        qb = quat_from_matrix(frame.rotation)
-    else:
-        qb = matrix_to_quat(frame.rotation)
+        qb = quat_from_matrix(frame.rotation)  # w >= 0 per sample: continuity restored below
+
+        def turn(q: np.ndarray) -> np.ndarray:
+            return quat_continuous(rotate_quaternions(qb, q))
+
+        return _map(demo, frame.points, turn, turn)
+    qb = matrix_to_quat(frame.rotation)
     return _map(
         demo, frame.points, lambda q: rotate_quaternions(qb, q), lambda q: rotate_quaternions(qb, q)
     )
@@ -132,15 +136,13 @@ def _moving(body_frame: str, demo: Demonstration, up: np.ndarray) -> tuple[bool,
     return turns, motion
 
 
-def _first_sample(markers: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """The markers at the first sample where every torso pair is present (or the first)."""
-    pairs, midline = torso_markers(markers)
-    names = [n for p in pairs for n in p] + midline
-    ok = np.ones(len(next(iter(markers.values()))), dtype=bool)
-    for n in names:
-        ok &= np.all(np.isfinite(markers[n]), axis=1)
-    k = int(np.argmax(ok)) if ok.any() else 0
-    return {n: v[k:k + 1] for n, v in markers.items()}
+def _one_sample(markers: dict[str, np.ndarray]) -> tuple[dict[str, np.ndarray], int]:
+    """The markers at the first sample with the most torso pairs present, and its index."""
+    pairs, _ = torso_markers(markers)
+    count = sum(np.all(np.isfinite(markers[a]), axis=1) & np.all(np.isfinite(markers[b]), axis=1)
+                for a, b in pairs)  # fmt: skip
+    k = int(np.argmax(count)) if pairs else 0
+    return {n: v[k:k + 1] for n, v in markers.items()}, k
 
 
 def _resolve_up(up: str, demo: Demonstration) -> tuple[np.ndarray, str]:
@@ -250,10 +252,12 @@ def mirror(demo: Demonstration, **params: Any) -> Demonstration:
         if explicit_plane is None and moving:
             # no fixed sagittal plane for a trunk that turns: take the one at a single sample
             # (the per-sample body frame removes whichever plane was used)
-            plane, plane_info = estimate_sagittal_plane(_first_sample(demo.markers), up=up,
-                                                        source=source)
-            plane_info = {**plane_info, "at": "the first sample with every torso pair (the "
-                          "body frame is per sample, so the plane does not change the result)"}
+            at, k = _one_sample(demo.markers)
+            plane, plane_info = estimate_sagittal_plane(at, up=up, source=source)
+            plane_info = {**plane_info, "at": f"sample {k}, the first with the most torso pairs "
+                          "(the body frame is per sample, so the plane changes neither positions "
+                          "nor orientations flipped about a hand axis; with the conjugate flip "
+                          "orientations depend on it)"}
         elif explicit_plane is None:
             plane, plane_info = estimate_sagittal_plane(demo.markers, up=up, source=source)
         else:

@@ -9,7 +9,9 @@
    the side whose hand moved, when it moved at least twice as far (95th percentile of the
    distance from its mean position) as the other,
 4. the side of the sagittal plane the hand is on, when torso markers give that plane (its
-   normal points to the left) and the hand is more than 5 cm from it on average,
+   normal points to the left; the trunk's plane at every sample when the trunk turns or walks,
+   as :mod:`stages.mirror._body_frame` decides) and the hand is more than 5 cm from it on
+   average,
 
 and otherwise asks for ``--arm``.
 """
@@ -22,6 +24,12 @@ import numpy as np
 
 from stages.demonstration import Demonstration
 from stages.errors import InputError
+from stages.mirror._body_frame import (
+    MOVING_TRAVEL_M,
+    MOVING_YAW_DEG,
+    estimate_moving_frame,
+    torso_motion,
+)
 from stages.mirror._plane import estimate_sagittal_plane
 from stages.mirror._sides import side_and_mirror, stem_of
 
@@ -106,21 +114,38 @@ def detect_arm(
             detail = ", ".join(f"{s} {m * 1000:.0f} mm" for s, m in motion.items())
             return best, f"the hand that moved ({detail})"
     if demo.position is not None:
-        try:
-            plane, _ = estimate_sagittal_plane(demo.markers, up=up)
-        except InputError:
-            plane = None
-        if plane is not None:
-            ok = np.all(np.isfinite(demo.position), axis=1)
-            dist = float(np.mean(plane.signed_distance(demo.position[ok]))) if ok.any() else 0.0
-            if abs(dist) > SIDE_MARGIN:
-                side = "left" if dist > 0 else "right"
-                return side, f"the hand's side of the sagittal plane ({dist * 1000:+.0f} mm)"
+        dist = _side_distance(demo, up)
+        if dist is not None and abs(dist) > SIDE_MARGIN:
+            side = "left" if dist > 0 else "right"
+            return side, f"the hand's side of the sagittal plane ({dist * 1000:+.0f} mm)"
     raise InputError(
         demo.source or None,
         "cannot tell which arm this is (no arm from ingest, no hand markers of both sides that "
         "differ in motion, no torso markers): pass --arm left or --arm right",
     )
+
+
+def _side_distance(demo: Demonstration, up: np.ndarray | None) -> float | None:
+    """Mean signed distance (m, > 0: left) of the hand from the sagittal plane: the fixed
+    plane, or the trunk's plane at every sample when the trunk turns or walks
+    (:mod:`stages.mirror._body_frame`); None without torso markers."""
+    ok = np.all(np.isfinite(demo.position), axis=1)
+    if not ok.any():
+        return None
+    vertical = np.array([0.0, 0.0, 1.0]) if up is None else np.asarray(up, dtype=float)
+    motion = torso_motion(demo.markers, vertical)
+    if motion is not None and (motion["yaw_range_deg"] > MOVING_YAW_DEG
+                               or motion["travel_m"] > MOVING_TRAVEL_M):
+        try:
+            frame, _ = estimate_moving_frame(demo.markers, vertical)
+        except InputError:
+            return None
+        return None if frame is None else float(np.mean(frame.points(demo.position)[ok, 1]))
+    try:
+        plane, _ = estimate_sagittal_plane(demo.markers, up=up)
+    except InputError:
+        return None
+    return float(np.mean(plane.signed_distance(demo.position[ok])))
 
 
 def should_reflect(arm: str, target_arm: str, reflect: str) -> bool:

@@ -16,13 +16,14 @@ the sternum marker sits in front of and only a little below the shoulder cluster
 for the whole demonstration (means over time) is used, not a per-sample torso frame, because a
 robot's base does not move with the demonstrator's trunk.
 
-A demonstrator who walks or turns (CMU BVH 01_01 turns by 172 degrees and travels 1.8 m) has no
-fixed sagittal plane: the time-averaged shoulder line is then meaningless. For such recordings
-:func:`estimate_moving_frame` builds the same frame at every sample, ``B(t)``, ``o(t)``, and a
-demonstration is expressed relative to the trunk, ``p_b(t) = B(t) (p(t) - o(t))``; mirror's
-``body_frame="auto"`` picks it when the trunk turns through more than :data:`MOVING_YAW_DEG` or
-its origin moves more than :data:`MOVING_TRAVEL_M` from its mean position (the seated and standing
-demonstrations here stay within 10 degrees and 2.1 cm: ue_adl, the synthetic demos).
+A demonstrator who walks or turns (CMU BVH 01_01 turns through 188 degrees and moves up to 1.8 m
+from its mean position) has no fixed sagittal plane: the time-averaged shoulder line is then
+meaningless. For such recordings :func:`estimate_moving_frame` builds the same frame at every
+sample, ``B(t)``, ``o(t)``, and a demonstration is expressed relative to the trunk, ``p_b(t) = B(t)
+(p(t) - o(t))``; mirror's ``body_frame="auto"`` picks it when the trunk turns through more than
+:data:`MOVING_YAW_DEG` or its origin moves more than :data:`MOVING_TRAVEL_M` from its mean position
+(the seated and standing demonstrations here stay within 10 degrees and 2.1 cm: ue_adl, the
+synthetic demos).
 
 Midline markers are used only as a check: a front marker (STRN, XIPH, CLAV, STER) should not lie
 more than 3 cm behind the origin and a back marker (C7, T1, T8, T10, Back top) not more than 3 cm
@@ -239,28 +240,21 @@ def _fill(a: np.ndarray) -> np.ndarray:
     return np.column_stack([np.interp(k, k[ok], a[ok, j]) for j in range(a.shape[1])])
 
 
-def torso_track(markers: Mapping[str, np.ndarray], up: np.ndarray
+def torso_track(markers: Mapping[str, np.ndarray]
                 ) -> tuple[np.ndarray, np.ndarray, list[tuple[str, str]]] | None:
     """Per sample, the pair midpoint origin (T, 3) and the left-right line sum_k (L_k - R_k)
     (T, 3, not yet levelled), and the pairs.
 
-    Means over the torso pairs present at each sample; samples with none are interpolated.
-    None when no pair has samples.
+    Every pair counts at every sample: a marker's gaps are filled by linear interpolation in
+    time first, so that a pair dropping out does not move the origin towards the others.
+    None without torso pairs.
     """
     pairs, _ = torso_markers(markers)
     if not pairs:
         return None
-    L = np.stack([np.asarray(markers[a], dtype=float) for a, _ in pairs])
-    R = np.stack([np.asarray(markers[b], dtype=float) for _, b in pairs])
-    ok = np.all(np.isfinite(L), axis=2) & np.all(np.isfinite(R), axis=2)  # (K, T)
-    if not ok.any(axis=0).any():
-        return None
-    w = ok[..., None].astype(float)
-    n = np.maximum(w.sum(axis=0), 1.0)
-    mid = np.where(ok.any(axis=0)[:, None], (np.nan_to_num((L + R) / 2) * w).sum(axis=0) / n,
-                   np.nan)  # fmt: skip
-    s = np.where(ok.any(axis=0)[:, None], (np.nan_to_num(L - R) * w).sum(axis=0), np.nan)
-    return _fill(mid), _fill(s), pairs
+    L = np.stack([_fill(np.asarray(markers[a], dtype=float)) for a, _ in pairs])
+    R = np.stack([_fill(np.asarray(markers[b], dtype=float)) for _, b in pairs])
+    return ((L + R) / 2).mean(axis=0), (L - R).sum(axis=0), pairs
 
 
 def _level(s: np.ndarray, z: np.ndarray) -> np.ndarray:
@@ -271,7 +265,7 @@ def torso_motion(markers: Mapping[str, np.ndarray], up: np.ndarray) -> dict[str,
     """How far the trunk moves: ``travel_m`` (largest distance of the pair midpoint from its
     mean position) and ``yaw_range_deg`` (the range of angles, unwrapped, through which the
     level left-right line turns about ``up``); None without torso pairs."""
-    track = torso_track(markers, up)
+    track = torso_track(markers)
     if track is None:
         return None
     mid, s, _ = track
@@ -296,9 +290,10 @@ def estimate_moving_frame(
     Raises
     ------
     InputError
-        When the vertical is (nearly) along the torso's left-right line at some sample.
+        When the vertical is within 60 degrees of the torso's left-right line at the median
+        sample, or along it at any sample.
     """
-    track = torso_track(markers, up)
+    track = torso_track(markers)
     if track is None:
         return None, {"frame": "capture", "reason": "no left/right pair of torso markers: kept "
                       "the capture frame"}

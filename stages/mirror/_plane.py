@@ -87,7 +87,9 @@ def _mean_position(track: np.ndarray) -> np.ndarray | None:
 def torso_markers(markers: Mapping[str, np.ndarray]) -> tuple[list[tuple[str, str]], list[str]]:
     """Torso marker pairs (left name, right name) and midline names that have samples.
 
-    A pair counts when its markers are at least :data:`MIN_PAIR_WIDTH` apart on average.
+    A pair counts when its markers are at least :data:`MIN_PAIR_WIDTH` apart on average over the
+    samples where both are present (per sample: time-averaged positions of a subject who turns
+    round would coincide).
 
     Parameters
     ----------
@@ -106,7 +108,9 @@ def torso_markers(markers: Mapping[str, np.ndarray]) -> tuple[list[tuple[str, st
         side, other = side_and_mirror(name, names)
         stem = stem_of(name, names)
         if side == "left" and stem in PAIR_STEMS and other in names:
-            gap = np.linalg.norm(_mean_position(markers[name]) - _mean_position(markers[other]))
+            d = np.linalg.norm(np.asarray(markers[name], dtype=float)
+                               - np.asarray(markers[other], dtype=float), axis=1)
+            gap = float(np.mean(d[np.isfinite(d)])) if np.isfinite(d).any() else 0.0
             if gap >= MIN_PAIR_WIDTH:  # BVH LeftShoulder/RightShoulder can share one point
                 pairs.append((name, other))
         elif side is None and stem in MIDLINE_STEMS:

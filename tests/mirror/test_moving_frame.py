@@ -38,18 +38,31 @@ def _trunk_origin(body) -> np.ndarray:
     return np.mean([(body[f"LSHO{k}"] + body[f"RSHO{k}"]) / 2 for k in range(1, 5)], axis=0)
 
 
-def test_the_moving_frame_undoes_a_turning_walking_trunk(synth) -> None:
-    body, demo = _walk(synth, "right")
+def _continuous(q: np.ndarray) -> bool:
+    return bool(np.all(np.einsum("ij,ij->i", q[1:], q[:-1]) >= 0))
+
+
+@pytest.mark.parametrize("turn_deg", [150.0, 360.0])
+def test_the_moving_frame_undoes_a_turning_walking_trunk(synth, turn_deg: float) -> None:
+    """Positions, markers and the hand's orientation relative to its start (the cluster's
+    constant frame offset C cancels: R(t) R(0)^-1 = r(t) C C^-1 r(0)^-1); a full turn too (the
+    time-averaged shoulders of a subject who turns round coincide), and quaternions stay
+    sign-continuous although the frame passes half turns."""
+    body, demo = _walk(synth, "right", turn_deg=turn_deg)
     out = mirror(demo)
     info = out.info["mirror"]["body_frame"]
-    assert info["moving"] and "turns through 150 deg" in info["moving_why"]
+    assert info["moving"] and f"turns through {turn_deg:.0f} deg" in info["moving_why"]
     assert info["torso_motion"]["yaw_range_deg"] > MOVING_YAW_DEG
+    assert _continuous(out.orientation)
     mid = _trunk_origin(body)
     for name, track in body.items():
         np.testing.assert_allclose(out.markers[name], track - mid, rtol=0, atol=TOL, err_msg=name)
     p, r = synth.right_hand_motion(N)
     np.testing.assert_allclose(out.position, p + r.apply(synth.CLUSTER.mean(axis=0)) - mid,
                                rtol=0, atol=TOL)  # fmt: skip
+    got = Rotation.from_quat(out.orientation)
+    rel = (got * got[0].inv()) * (r * r[0].inv()).inv()
+    assert rel.magnitude().max() < TOL
     # the fixed frame (forced) leaves the turn in: the hand is metres off its trunk-relative path
     fixed = mirror(demo, body_frame="torso")
     assert "moving" not in fixed.info["mirror"]["body_frame"]
@@ -82,6 +95,23 @@ def test_auto_keeps_a_fixed_frame_for_a_demonstrator_in_place(synth) -> None:
     assert "moving" not in mirror(small).info["mirror"]["body_frame"]
 
 
+def test_a_pair_that_drops_out_does_not_move_the_origin(synth) -> None:
+    """Hip markers (LASIS/RASIS, well below the shoulders) missing for 20 samples: each marker's
+    gap is filled in time before the pairs are averaged, so the origin of a still subject stays
+    put (a mean over the pairs present would jump ~9 cm towards the shoulders)."""
+    body = synth.scene("right", N)
+    body["LASIS"] = np.tile([0.02, 0.12, -0.45], (N, 1))
+    body["RASIS"] = np.tile([0.02, -0.12, -0.45], (N, 1))
+    placed = synth.place(body)
+    full = mirror(synth.demo_from_markers(placed, "RHAN"), body_frame="moving")
+    for name in ("LASIS", "RASIS"):
+        placed[name] = placed[name].copy()
+        placed[name][90:110] = np.nan
+    gappy = mirror(synth.demo_from_markers(placed, "RHAN"), body_frame="moving")
+    assert gappy.info["mirror"]["body_frame"]["torso_motion"]["travel_m"] < 1e-12
+    np.testing.assert_allclose(gappy.position, full.position, rtol=0, atol=1e-12)
+
+
 def test_moving_needs_torso_markers(synth) -> None:
     body = {k: v for k, v in synth.scene("right", N).items() if "SHO" not in k}
     demo = synth.demo_from_markers(synth.place(body), "RHAN")
@@ -109,4 +139,5 @@ def test_cmu_jumping_subject_turns_and_both_hands_mirror(data_dir) -> None:
         return float(np.linalg.norm(a.position - b.position, axis=1).mean())
 
     assert apart(right, mirrored) < 0.3 * apart(right, unreflected)
+    assert _continuous(right.orientation) and _continuous(mirrored.orientation)
     assert apart(fixed_right, fixed) > apart(right, mirrored) * 3
