@@ -70,7 +70,7 @@ from pipeline.steps import run_step
     show_default=True,
     metavar="auto|torso|moving|capture",
     help="auto: body frame from torso markers when present, rebuilt at every sample when the "
-    "trunk turns (> 30 deg) or walks (> 0.25 m); torso: a fixed one, required; moving: the "
+    "trunk turns round (> 90 deg) or walks (> 0.5 m); torso: a fixed one, required; moving: the "
     "per-sample one, required (the hand relative to the trunk); capture: keep the capture frame.",
 )
 @click.option(

@@ -211,7 +211,7 @@ def mirror(demo: Demonstration, **params: Any) -> Demonstration:
         ``torso`` requires a fixed body frame (time-averaged torso markers); ``moving`` builds it
         at every sample (the hand relative to the trunk; for a demonstrator who walks or turns);
         ``auto`` builds one when torso markers exist, per sample when the trunk turns through
-        more than 30 degrees or moves more than 0.25 m (:mod:`stages.mirror._body_frame`), else
+        more than 90 degrees or moves more than 0.5 m (:mod:`stages.mirror._body_frame`), else
         fixed; ``capture`` keeps the capture frame.
     hand_flip : {"auto", "conjugate", "x", "y", "z"}
         The hand-frame convention of the reflection (see :mod:`stages.mirror._reflection`);

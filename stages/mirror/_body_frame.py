@@ -22,8 +22,10 @@ meaningless. For such recordings :func:`estimate_moving_frame` builds the same f
 sample, ``B(t)``, ``o(t)``, and a demonstration is expressed relative to the trunk, ``p_b(t) = B(t)
 (p(t) - o(t))``; mirror's ``body_frame="auto"`` picks it when the trunk turns through more than
 :data:`MOVING_YAW_DEG` or its origin moves more than :data:`MOVING_TRAVEL_M` from its mean position
-(the seated and standing demonstrations here stay within 10 degrees and 2.1 cm: ue_adl, the
-synthetic demos).
+(the demonstrations in place here stay well inside: hand_embodiment's subject, twisting at a table
+over 60 s, within 34 degrees and 0.14 m; ue_adl within 10 degrees and 2.1 cm). The limits are for
+locomotion -- turning round, walking off -- not for the trunk rotation that is part of reaching,
+where the table, not the trunk, is the task's frame.
 
 Midline markers are used only as a check: a front marker (STRN, XIPH, CLAV, STER) should not lie
 more than 3 cm behind the origin and a back marker (C7, T1, T8, T10, Back top) not more than 3 cm
@@ -53,9 +55,9 @@ CHECK_MARGIN = 0.03
 SNAP_DEG = 45.0
 #: mirror's ``body_frame="auto"`` takes the per-sample frame when the trunk turns through more
 #: than this (deg)
-MOVING_YAW_DEG = 30.0
+MOVING_YAW_DEG = 90.0
 #: ... or its origin moves farther than this (m) from its mean
-MOVING_TRAVEL_M = 0.25
+MOVING_TRAVEL_M = 0.5
 _FRONT = frozenset({"STRN", "STER", "STERNUM", "XIPH", "CLAV"})
 _BACK = frozenset({"C7", "T1", "T8", "T10", "BACKTOP"})
 

@@ -141,3 +141,15 @@ def test_cmu_jumping_subject_turns_and_both_hands_mirror(data_dir) -> None:
     assert apart(right, mirrored) < 0.3 * apart(right, unreflected)
     assert _continuous(right.orientation) and _continuous(mirrored.orientation)
     assert apart(fixed_right, fixed) > apart(right, mirrored) * 3
+
+
+def test_a_subject_twisting_at_a_table_keeps_the_fixed_frame(data_dir) -> None:
+    """hand_embodiment (Qualisys, 60 s at a table): the trunk twists through ~33 degrees and
+    moves ~0.14 m while reaching. That is part of the task (the table is its frame), not
+    locomotion, so auto keeps the fixed frame; the limits sit well above it."""
+    demo = ingest_file(data_dir / "hand_embodiment" / "recording.tsv")
+    info = mirror(demo).info["mirror"]["body_frame"]
+    motion = info["torso_motion"]
+    assert "moving" not in info
+    assert 20.0 < motion["yaw_range_deg"] < MOVING_YAW_DEG / 2
+    assert 0.05 < motion["travel_m"] < MOVING_TRAVEL_M / 2
