@@ -19,8 +19,12 @@ subject's observed ratio, the 95th percentile of the same ratio when the subject
 split into two groups of five at random (60 seeded splits): what chance alone gives with five
 trials an arm.
 
+The third table says where the difference lies, per body axis (:func:`axis_difference`); the last
+lines measure the per-sample body frame on CMU BVH 01_01, a subject who turns round while both arms
+swing together (the mirrored left hand should follow the right one).
+
 Run: ``.venv/bin/python benchmarks/bench_mirror.py`` (data: ``$IMITATE_DATA_DIR`` or
-``../shared/data``). Prints two tables; the goal is ratio <= 1.
+``../shared/data``). The goal of the second table is ratio <= 1.
 """
 
 from __future__ import annotations
@@ -82,6 +86,7 @@ def main() -> int:
               f"LSHO1 y {min(half):.1f} .. {max(half):.1f} mm")  # fmt: skip
     deviation_table()
     axis_table()
+    turning_subject()
     return 0
 
 
@@ -138,6 +143,25 @@ def axis_table() -> None:
         top = [np.mean([_at_mouth(d)[1] for d in x]) * 1e3 for x in (rights, lefts)]
         print(f"  {subject:<8} {g[0]:6.1f} {g[1]:6.1f} {g[2]:6.1f}   {s[0]:8.1f} {s[1]:6.1f}"
               f" {s[2]:6.1f}   {on[0]:23.0f} / {on[1]:6.0f}   {top[0]:11.0f} / {top[1]:4.0f}")
+
+
+def turning_subject() -> None:
+    """CMU BVH 01_01: a subject who jumps and turns round, both arms swinging together."""
+    path = data_dir() / "cmu_bvh" / "01_01.bvh"
+    if not path.is_file():
+        return
+    right, left = (ingest_file(path, body=b) for b in ("RightHand", "LeftHand"))
+    info = mirror(right).info["mirror"]["body_frame"]["torso_motion"]
+    print(f"\nCMU 01_01 (the trunk turns through {info['yaw_range_deg']:.0f} deg, moves up to "
+          f"{info['travel_m']:.2f} m from its mean position): mean distance of the left hand to "
+          "the right hand, both in the body frame (mm)")
+    for label, kw in (("per-sample frame, mirrored (auto)", {}),
+                      ("fixed frame, mirrored", {"body_frame": "torso"}),
+                      ("per-sample frame, not mirrored", {"reflect": "never"})):
+        r = mirror(right, **{k: v for k, v in kw.items() if k == "body_frame"})
+        x = mirror(left, **kw)
+        d = np.linalg.norm(r.position - x.position, axis=1).mean() * 1e3
+        print(f"  {label:<36} {d:6.0f}")
 
 
 if __name__ == "__main__":
