@@ -40,6 +40,7 @@ from stages.mirror._body_frame import (
     estimate_body_frame,
     estimate_moving_frame,
     torso_motion,
+    trunk_moves,
     up_vector,
 )
 from stages.mirror._handedness import FLIP_AXES, HANDEDNESS, handedness_plane
@@ -131,9 +132,7 @@ def _moving(body_frame: str, demo: Demonstration, up: np.ndarray) -> tuple[bool,
     motion = torso_motion(demo.markers, up)
     if body_frame in ("torso", "moving"):
         return body_frame == "moving", motion
-    turns = motion is not None and (motion["yaw_range_deg"] > MOVING_YAW_DEG
-                                    or motion["travel_m"] > MOVING_TRAVEL_M)
-    return turns, motion
+    return trunk_moves(motion), motion
 
 
 def _one_sample(markers: dict[str, np.ndarray]) -> tuple[dict[str, np.ndarray], int]:

@@ -24,12 +24,7 @@ import numpy as np
 
 from stages.demonstration import Demonstration
 from stages.errors import InputError
-from stages.mirror._body_frame import (
-    MOVING_TRAVEL_M,
-    MOVING_YAW_DEG,
-    estimate_moving_frame,
-    torso_motion,
-)
+from stages.mirror._body_frame import estimate_moving_frame, torso_motion, trunk_moves
 from stages.mirror._plane import estimate_sagittal_plane
 from stages.mirror._sides import side_and_mirror, stem_of
 
@@ -133,9 +128,7 @@ def _side_distance(demo: Demonstration, up: np.ndarray | None) -> float | None:
     if not ok.any():
         return None
     vertical = np.array([0.0, 0.0, 1.0]) if up is None else np.asarray(up, dtype=float)
-    motion = torso_motion(demo.markers, vertical)
-    if motion is not None and (motion["yaw_range_deg"] > MOVING_YAW_DEG
-                               or motion["travel_m"] > MOVING_TRAVEL_M):
+    if trunk_moves(torso_motion(demo.markers, vertical)):
         try:
             frame, _ = estimate_moving_frame(demo.markers, vertical)
         except InputError:

@@ -284,6 +284,13 @@ def torso_motion(markers: Mapping[str, np.ndarray], up: np.ndarray) -> dict[str,
     return {"travel_m": float(travel.max()), "yaw_range_deg": float(np.ptp(yaw))}
 
 
+def trunk_moves(motion: Mapping[str, float] | None) -> bool:
+    """Whether :func:`torso_motion` says the trunk turns or walks beyond the limits
+    (:data:`MOVING_YAW_DEG`, :data:`MOVING_TRAVEL_M`): locomotion, not reaching."""
+    return motion is not None and (motion["yaw_range_deg"] > MOVING_YAW_DEG
+                                   or motion["travel_m"] > MOVING_TRAVEL_M)
+
+
 def estimate_moving_frame(
     markers: Mapping[str, np.ndarray], up: np.ndarray, source: str | None = None
 ) -> tuple[MovingFrame | None, dict[str, Any]]:
