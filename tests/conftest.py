@@ -22,3 +22,28 @@ def data_dir():
             pytest.fail(msg)
         pytest.skip(msg)
     return path
+
+
+class CliResult:
+    """Exit code and captured output of one in-process ``imitate`` call."""
+
+    def __init__(self, code: int, stdout: str, stderr: str) -> None:
+        self.returncode, self.stdout, self.stderr = code, stdout, stderr
+
+
+@pytest.fixture
+def imitate(capsys):
+    """The console script's entry point, run in process: ``imitate(*args) -> CliResult``."""
+    from pipeline.cli import main
+
+    def run(*args: object) -> CliResult:
+        capsys.readouterr()
+        try:
+            main([str(a) for a in args])
+            code = 0
+        except SystemExit as exc:
+            code = int(exc.code or 0)
+        out = capsys.readouterr()
+        return CliResult(code, out.out, out.err)
+
+    return run

@@ -19,12 +19,12 @@ from typing import Any
 import numpy as np
 
 from stages.errors import InputError
-from stages.ingest._checks import check_frames, unique_marker_names
+from stages.ingest._checks import check_frames, read_bytes, unique_marker_names
 from stages.ingest._raw import MarkerRecording
+from stages.ingest._units import UNIT_NAMES, infer_units
 
 FORMAT = "c3d"
 TIMEOUT_S = 120.0  # longest a C3D parse may take before the file counts as corrupt
-_UNITS = {"mm": "mm", "cm": "cm", "m": "m", "millimeters": "mm", "meters": "m"}
 
 
 def sniff_c3d(head: bytes) -> bool:
@@ -198,17 +198,7 @@ def read_c3d(path: str | os.PathLike[str]) -> MarkerRecording:
     InputError
         Not a C3D file, ezc3d cannot parse it, no points, bad rate or unit.
     """
-    try:
-        with open(path, "rb") as f:
-            data = f.read()
-    except FileNotFoundError:
-        raise InputError(path, "no such file") from None
-    except IsADirectoryError:
-        raise InputError(path, "is a directory, not a file") from None
-    except OSError as e:
-        raise InputError(path, f"cannot read: {e.strerror}") from None
-    if not data:
-        raise InputError(path, "empty file")
+    data = read_bytes(path)
     if not sniff_c3d(data[:512]):
         raise InputError(path, "not a C3D file (no 0x50 key in the first block)")
     _check_structure(path, data)
@@ -233,9 +223,9 @@ def read_c3d(path: str | os.PathLike[str]) -> MarkerRecording:
     units, source = None, "header"
     if units_v:
         u = str(next(iter(units_v))).strip().lower()
-        if u not in _UNITS:
+        if u not in UNIT_NAMES:
             raise InputError(path, f"POINT:UNITS {u!r} is not a length unit (mm, cm, m)")
-        units = _UNITS[u]
+        units = UNIT_NAMES[u]
     xyz = points[:3].transpose(1, 2, 0).copy()  # (markers, frames, 3)
     if residuals.shape == (1, n, points.shape[2]):
         xyz[residuals[0] < 0] = np.nan
@@ -243,8 +233,6 @@ def read_c3d(path: str | os.PathLike[str]) -> MarkerRecording:
     markers = {name: xyz[k] for k, name in enumerate(names)}
     warnings: list[str] = []
     if units is None:
-        from stages.ingest._units import infer_units
-
         units, source = infer_units(markers), "inferred"
         warnings.append(f"no POINT:UNITS: length unit inferred as {units!r} from the magnitudes")
     up, up_source = screen_up(parsed.get("y_screen") or [])

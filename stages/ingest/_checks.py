@@ -17,16 +17,13 @@ import pandas as pd
 from stages.errors import InputError
 
 
-def read_text(path: str | os.PathLike[str], kind: str | None = None) -> str:
-    """The whole file as text (UTF-8, a leading BOM dropped).
-
-    ``kind`` (e.g. ``"BVH"``) names the expected format in the message for bytes that are not
-    text: "not a BVH file (binary data)".
+def read_bytes(path: str | os.PathLike[str]) -> bytes:
+    """The whole file's bytes.
 
     Raises
     ------
     InputError
-        Missing file, a directory, empty file, or bytes that are not text.
+        Missing file, a directory, an unreadable file or an empty one.
     """
     try:
         data = Path(path).read_bytes()
@@ -38,6 +35,21 @@ def read_text(path: str | os.PathLike[str], kind: str | None = None) -> str:
         raise InputError(path, f"cannot read: {e.strerror}") from None
     if not data.strip():
         raise InputError(path, "empty file")
+    return data
+
+
+def read_text(path: str | os.PathLike[str], kind: str | None = None) -> str:
+    """The whole file as text (UTF-8, a leading BOM dropped).
+
+    ``kind`` (e.g. ``"BVH"``) names the expected format in the message for bytes that are not
+    text: "not a BVH file (binary data)".
+
+    Raises
+    ------
+    InputError
+        Missing file, a directory, empty file, or bytes that are not text.
+    """
+    data = read_bytes(path)
     if b"\x00" in data:
         what = f"not a {kind} file (binary data)" if kind else "binary data where text was expected"
         raise InputError(path, what)

@@ -34,9 +34,9 @@ from stages.ingest._checks import (
     unique_marker_names,
 )
 from stages.ingest._raw import MarkerRecording
+from stages.ingest._units import UNIT_NAMES, infer_units
 
 FORMAT = "trc"
-_UNITS = {"mm": "mm", "cm": "cm", "m": "m", "millimeters": "mm", "meters": "m"}
 
 
 def sniff_trc(head: bytes) -> bool:
@@ -74,7 +74,7 @@ def read_trc(path: str | os.PathLike[str]) -> MarkerRecording:
     if not np.isfinite(rate) or rate <= 0:
         raise InputError(path, f"line 3: DataRate must be positive, got {meta['DataRate']!r}")
     unit = meta.get("Units", "").lower()
-    if unit and unit not in _UNITS:
+    if unit and unit not in UNIT_NAMES:
         raise InputError(path, f"line 3: Units {meta['Units']!r} is not mm, cm or m")
     cols = lines[3].split("\t")
     if len(cols) < 3 or cols[0].strip() != "Frame#" or cols[1].strip() != "Time":
@@ -104,8 +104,6 @@ def read_trc(path: str | os.PathLike[str]) -> MarkerRecording:
     markers = {n: data[:, 2 + 3 * k : 5 + 3 * k] for k, n in enumerate(names)}
     source = "header"
     if not unit:
-        from stages.ingest._units import infer_units
-
         unit, source = infer_units(markers), "inferred"
         warnings.append(f"no Units field: length unit inferred as {unit!r} from the magnitudes")
     return MarkerRecording(
@@ -113,7 +111,7 @@ def read_trc(path: str | os.PathLike[str]) -> MarkerRecording:
         t=time - time[0],
         frames=frames,
         markers=markers,
-        units=_UNITS[unit],
+        units=UNIT_NAMES[unit],
         units_source=source,
         rate=rate,
         start_time_ns=0,

@@ -12,6 +12,8 @@ from __future__ import annotations
 import numpy as np
 
 SCALE = {"m": 1.0, "cm": 0.01, "mm": 0.001}
+#: how marker formats (Vicon CSV, TRC, C3D POINT:UNITS) spell a length unit -> its short name
+UNIT_NAMES = {"mm": "mm", "cm": "cm", "m": "m", "millimeters": "mm", "meters": "m"}
 
 
 def to_metres(unit: str) -> float:

@@ -31,9 +31,9 @@ from stages.ingest._checks import (
     unique_marker_names,
 )
 from stages.ingest._raw import MarkerRecording
+from stages.ingest._units import UNIT_NAMES, infer_units
 
 FORMAT = "vicon-csv"
-_UNITS = {"mm": "mm", "cm": "cm", "m": "m", "millimeters": "mm", "meters": "m"}
 
 
 def sniff_vicon(head: bytes) -> bool:
@@ -107,9 +107,9 @@ def read_vicon(path: str | os.PathLike[str]) -> MarkerRecording:
         if not found:
             raise InputError(path, f"line {ln + 4}: empty units line (expected 'mm' under each "
                              "X,Y,Z)")
-        if len(found) > 1 or next(iter(found)) not in _UNITS:
+        if len(found) > 1 or next(iter(found)) not in UNIT_NAMES:
             raise InputError(path, f"line {ln + 4}: unsupported or mixed units {sorted(found)}")
-        units = _UNITS[next(iter(found))]
+        units = UNIT_NAMES[next(iter(found))]
     body = lines[start + (5 if has_units else 4) :]
     end = next((i for i, b in enumerate(body) if not b.strip(", \t")), len(body))
     body = body[:end]
@@ -123,8 +123,6 @@ def read_vicon(path: str | os.PathLike[str]) -> MarkerRecording:
     markers = {n: data[:, 2 + 3 * k : 5 + 3 * k] for k, n in enumerate(names)}
     source = "header"
     if not has_units:
-        from stages.ingest._units import infer_units
-
         units, source = infer_units(markers), "inferred"
         warnings.append(f"no units line: length unit inferred as {units!r} from the magnitudes")
     return MarkerRecording(

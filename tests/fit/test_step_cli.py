@@ -3,35 +3,11 @@
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
 from dmp._so3 import matrix_from_quat
-from pipeline.cli import main
 from pipeline.codecs.dmp import read_models
 from pipeline.log import LogReader
 from pipeline.steps import run_step
-
-
-class Result:
-    def __init__(self, code: int, stdout: str, stderr: str) -> None:
-        self.returncode, self.stdout, self.stderr = code, stdout, stderr
-
-
-@pytest.fixture
-def imitate(capsys):
-    """The console script's entry point, in process (exit code, stdout, stderr)."""
-
-    def run(*args: str) -> Result:
-        capsys.readouterr()
-        try:
-            main(list(args))
-            code = 0
-        except SystemExit as exc:
-            code = int(exc.code or 0)
-        out = capsys.readouterr()
-        return Result(code, out.out, out.err)
-
-    return run
 
 
 def test_fit_step_is_deterministic_and_writes_the_topics(demo_log, demo, tmp_path):

@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 from dmp._lwr import LWR
-from pipeline.cli import main
 from pipeline.codecs.demo import read_demo
 from pipeline.codecs.dmp import read_models
 from pipeline.log import LogReader
@@ -117,21 +116,12 @@ def test_deterministic(generalized, logs, tmp_path):
     assert again.read_bytes() == out.read_bytes()
 
 
-def test_cli_and_errors(logs, tmp_path, capsys):
-    def imitate(*args):
-        capsys.readouterr()
-        try:
-            main(list(args))
-            code = 0
-        except SystemExit as exc:
-            code = int(exc.code or 0)
-        return code, capsys.readouterr()
-
+def test_cli_and_errors(logs, tmp_path, imitate):
     fits = [str(logs[r][1]) for r in RUNS]
     out = tmp_path / "o.mcap"
-    code, io = imitate("generalize", *fits, "-o", str(out), "--query", "0.5,-0.77,0.19",
-                       "--task", "hand_end", "--no-loo")
-    assert code == 0 and io.out.startswith("generalize: 5 demonstrations")
+    r = imitate("generalize", *fits, "-o", str(out), "--query", "0.5,-0.77,0.19",
+                "--task", "hand_end", "--no-loo")
+    assert r.returncode == 0 and r.stdout.startswith("generalize: 5 demonstrations")
     for args, msg in (
         ((*fits, "--query", "0.5,-0.77,0.19"), "needs the tracked object"),
         ((fits[0], "--query", "0.5,-0.77,0.19", "--task", "hand_end"), ">= 2 fit logs"),
@@ -140,9 +130,9 @@ def test_cli_and_errors(logs, tmp_path, capsys):
         ((*fits, "--query", "1,2,3", "--task", "cup"), "expected one of"),
     ):
         bad = tmp_path / "bad.mcap"
-        code, io = imitate("generalize", *args, "-o", str(bad))
-        assert code == 2 and msg in io.err, (args, io.err)
-        assert len(io.err.strip().splitlines()) == 1 and not bad.exists()
+        r = imitate("generalize", *args, "-o", str(bad))
+        assert r.returncode == 2 and msg in r.stderr, (args, r.stderr)
+        assert len(r.stderr.strip().splitlines()) == 1 and not bad.exists()
 
 
 def _synthetic_fits(tmp_path: Path, seed: int) -> list[Path]:
