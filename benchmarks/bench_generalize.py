@@ -9,10 +9,13 @@
    parameter dict a ``CartesianDMP.from_params`` takes).  Goal: < 1 ms.
 2. Leave-one-out on vmci_pnp (approach_forward, move_obj_table; task = box position) and ue_adl
    drinking reaches (per arm, and both arms mirrored onto the right: 20 trials; task = grasp
-   location): mean position error along the path and at
-   the goal for LWR and the baselines, and the paired difference LWR - baseline over the held-out
-   demonstrations (mean +- standard error).  ``--variants`` adds the task "box + start pose" for
-   vmci.  Data: ``$IMITATE_DATA_DIR`` or ../shared/data.
+   location): mean position error along the path and at the goal of every method -- LWR, GPR,
+   ProMP conditioning, and the baselines nearest, mean, linear -- against the recorded
+   demonstrations, the repetition-noise floor of the same errors (Gamma test,
+   ``stages.generalize._floor``), the best learned method's errors over nearest's and over the
+   floor, and the paired difference LWR - baseline over the held-out demonstrations (mean +-
+   standard error).  ``--variants`` adds the task "box + start pose" for vmci.  Data:
+   ``$IMITATE_DATA_DIR`` or ../shared/data.
 """
 
 from __future__ import annotations
@@ -28,7 +31,7 @@ import time
 import numpy as np
 
 from imitate.pipeline.datadir import data_dir
-from imitate.stages.generalize import Generalizer, leave_one_out, table
+from imitate.stages.generalize import METHODS, Generalizer, leave_one_out, noise_floor, table
 from imitate.stages.generalize._datasets import library, ue_adl_reaches, vmci_segments
 
 
@@ -104,6 +107,22 @@ def paired(results: dict[str, np.ndarray]) -> str:
     return "\n".join(lines)
 
 
+def against_floor(results: dict[str, np.ndarray], floor: dict[str, float]) -> str:
+    """The best learned method (by mean path error) against nearest and the floor."""
+    learned = [m for m in ("lwr", "gpr", "promp") if m in results]
+    best = min(learned, key=lambda m: results[m][:, 0].mean())
+    b, n = results[best].mean(axis=0), results["nearest"].mean(axis=0)
+    fp, fg = floor["path_error_m"], floor["goal_error_m"]
+
+    def ratio(a: float, c: float) -> str:
+        return f"{a / c:.2f}" if c > 1e-6 else "n/a (0)"
+
+    return (f"  noise floor      path {fp * 1e3:.1f} mm, goal {fg * 1e3:.1f} mm\n"
+            f"  best learned: {best}: path / nearest {ratio(b[0], n[0])}, goal / nearest "
+            f"{ratio(b[1], n[1])}; path / floor {ratio(b[0], fp)}, goal / floor "
+            f"{ratio(b[1], fg)}; nearest path / floor {ratio(n[0], fp)}")
+
+
 def tables(criterion: str, variants: bool) -> None:
     root = data_dir()
     if not root.is_dir():
@@ -125,9 +144,12 @@ def tables(criterion: str, variants: bool) -> None:
         lib = library(segs, task)
         groups = [[3 * i, 3 * i + 1, 3 * i + 2] for i in range(len(lib[0].task) // 3)]
         a = time.perf_counter()
-        r = leave_one_out(lib, task_slice=slice(0, 3), criterion=criterion, groups=groups)
+        r = leave_one_out(lib, methods=METHODS, task_slice=slice(0, 3), criterion=criterion,
+                          groups=groups)
+        floor = noise_floor(lib, task_slice=slice(0, 3), groups=groups)
         print(f"\n{title}: n = {len(lib)}, leave-one-out ({time.perf_counter() - a:.1f} s)")
         print(table(r))
+        print(against_floor(r, floor))
         print(paired(r))
 
 

@@ -32,6 +32,7 @@ from imitate.dmp._cartesian_dmp import (
     split_pose,
     transforms,
 )
+from imitate.dmp._cartesian_promp import CartesianProMP
 from imitate.dmp._derivatives import derivatives, local_polynomial
 from imitate.dmp._dmp import DMP, METHODS, DMPState, Rollout
 from imitate.dmp._dual_cartesian_dmp import DualCartesianDMP, DualCartesianState, DualRollout
@@ -54,6 +55,8 @@ from imitate.dmp._obstacle_rollout import Coupling, rollout_coupled, step_couple
 from imitate.dmp._orientation_dmp import OrientationDMP, OrientationRollout, OrientationState
 from imitate.dmp._periodic_basis import von_mises_basis, von_mises_centers, von_mises_widths
 from imitate.dmp._periodic_estimate import estimate_period
+from imitate.dmp._promp import PROMP_METHODS, ProMP
+from imitate.dmp._promp_basis import promp_basis, promp_basis_derivative
 from imitate.dmp._rhythmic_dmp import RhythmicDMP
 from imitate.dmp._rhythmic_transformation import RhythmicRollout, RhythmicState
 from imitate.dmp._sequence import DMPSequence
@@ -61,7 +64,7 @@ from imitate.dmp._sequence import DMPSequence
 
 def model_from_params(
     p: dict[str, Any],
-) -> DMP | OrientationDMP | CartesianDMP | RhythmicDMP | DualCartesianDMP:
+) -> DMP | OrientationDMP | CartesianDMP | RhythmicDMP | DualCartesianDMP | ProMP | CartesianProMP:
     """Build the model that ``get_params()`` described, by its ``"kind"``."""
     kind = p.get("kind")
     if kind == "position":
@@ -74,6 +77,10 @@ def model_from_params(
         return RhythmicDMP.from_params(p)
     if kind == "dual_cartesian":
         return DualCartesianDMP.from_params(p)
+    if kind == "promp":
+        return ProMP.from_params(p)
+    if kind == "cartesian_promp":
+        return CartesianProMP.from_params(p)
     raise ValueError(f"unknown DMP kind {kind!r}")
 
 
@@ -85,9 +92,11 @@ __all__ = [
     "METHODS",
     "POTENTIAL_BETA",
     "POTENTIAL_LAMBDA",
+    "PROMP_METHODS",
     "STEERING_BETA",
     "STEERING_GAMMA",
     "CartesianDMP",
+    "CartesianProMP",
     "CartesianRollout",
     "CartesianState",
     "Coupling",
@@ -100,6 +109,7 @@ __all__ = [
     "OrientationDMP",
     "OrientationRollout",
     "OrientationState",
+    "ProMP",
     "RelativeTrajectory",
     "RhythmicDMP",
     "RhythmicRollout",
@@ -119,6 +129,8 @@ __all__ = [
     "local_polynomial",
     "model_from_params",
     "phase",
+    "promp_basis",
+    "promp_basis_derivative",
     "relative_error",
     "relative_pose",
     "rollout_coupled",

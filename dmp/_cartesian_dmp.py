@@ -163,6 +163,14 @@ class CartesianDMP:
         self.orientation.fit(t, Q)
         return self
 
+    def fit_many(self, ts: Sequence[np.ndarray], Ps: Sequence[np.ndarray],
+                 Qs: Sequence[np.ndarray]) -> CartesianDMP:
+        """Learn one pose DMP from several demonstrations: :meth:`DMP.fit_many` for the position
+        and :meth:`OrientationDMP.fit_many` for the orientation (both on the mean duration)."""
+        self.position.fit_many(ts, Ps)
+        self.orientation.fit_many(ts, Qs)
+        return self
+
     def rollout(
         self,
         dt: float = 0.001,

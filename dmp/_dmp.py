@@ -58,7 +58,7 @@ from typing import Any
 import numpy as np
 
 from imitate.dmp import _closed_loop as closed
-from imitate.dmp import _dmp_params, _weights
+from imitate.dmp import _dmp_params, _many, _weights
 from imitate.dmp import _open_loop as open_loop
 from imitate.dmp._arguments import (
     finite_vector,
@@ -278,6 +278,38 @@ class DMP:
         self.weights = res["weights"][0]
         self.y0, self.goal, self.yd0 = res["y0"][0], res["goal"][0], res["yd0"][0]
         self.duration = float(res["duration"][0])
+        self.fitted = True
+        return self
+
+    def fit_many(self, ts: Sequence[np.ndarray], Ys: Sequence[np.ndarray]) -> DMP:
+        """Learn one DMP from several demonstrations: the family's mean primitive.
+
+        Parameters
+        ----------
+        ts : sequence of ndarray, each (T_k,)
+            Sample times of each demonstration (any lengths, offsets and durations).
+        Ys : sequence of ndarray, each (T_k, n_dims)
+            Demonstrated positions.
+
+        Returns
+        -------
+        self
+            Weights, start, goal, start velocity and duration are the means over the
+            demonstrations; ``demo_weights_`` (N, n_dims, n_basis) the single fits' weights.
+
+        Notes
+        -----
+        For the gated and Hoffmann formulations the mean of the single fits' weights is the
+        joint least-squares fit of all demonstrations on normalized time, each from its own
+        start to its own goal (``dmp._many``): the normal equations add up, and the forcing
+        scale K is the same in all of them.
+        """
+        fitted = _many.fit_each(self, ts, [Ys], ["Ys"])
+        m = _many.combine(fitted, dict.fromkeys(("weights", "y0", "goal", "yd0", "duration"),
+                                                _many.mean0))
+        self.weights, self.y0, self.goal, self.yd0 = m["weights"], m["y0"], m["goal"], m["yd0"]
+        self.duration = float(m["duration"])
+        self.demo_weights_ = np.stack([f.weights for f in fitted])
         self.fitted = True
         return self
 

@@ -50,6 +50,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from imitate.dmp import _many
 from imitate.dmp import _orientation_gated as gated
 from imitate.dmp import _orientation_ude as ude
 from imitate.dmp._arguments import (
@@ -245,6 +246,28 @@ class OrientationDMP:
         self.q0, self.goal = Q[0].copy(), Q[-1].copy()
         self.duration = lin.duration
         self.fitted = True
+        return self
+
+    def fit_many(self, ts: Sequence[np.ndarray], Qs: Sequence[np.ndarray]) -> OrientationDMP:
+        """Learn one orientation DMP from several demonstrations (the family's mean primitive).
+
+        Weights, start angular velocity and duration are the means of the single fits; start
+        and goal the chordal L2 means of the demonstrated start and goal quaternions
+        (``dmp._many``; for ``"gated"`` the weights live in the goal-relative error space
+        ``log(q_g conj(q))``, where the forcing scale does not depend on start or goal, so
+        their mean is the joint fit). ``demo_weights_`` (N, 3, n_basis): the single fits'.
+        """
+        fitted = _many.fit_each(self, ts, [Qs], ["Qs"])
+        m = _many.combine(fitted, {"weights": _many.mean0, "omega0": _many.mean0,
+                                   "duration": _many.mean0, "q0": _many.mean_quaternion,
+                                   "goal": _many.mean_quaternion})
+        self.weights, self.omega0 = m["weights"], m["omega0"]
+        self.q0, self.goal = m["q0"], m["goal"]
+        self.duration = float(m["duration"])
+        self.demo_weights_ = np.stack([f.weights for f in fitted])
+        self.fitted = True
+        if self.formulation == "gated":
+            self._sync()
         return self
 
     def rollout(

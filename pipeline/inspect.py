@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from datetime import UTC, datetime
 from typing import Any
 
 from imitate.pipeline.log import LogReader
@@ -42,26 +43,63 @@ def summarize(path: str | os.PathLike[str]) -> dict[str, Any]:
     return out
 
 
-def _s(ns: int | None) -> str:
-    return "-" if ns is None else f"{ns / 1e9:.6f}"
+def _s(ns: int | None, start: int | None = None) -> str:
+    """Seconds since ``start`` (``+1.5``), or since the Unix epoch without one."""
+    if ns is None:
+        return "-"
+    return f"{ns / 1e9:.6f}" if start is None else f"+{(ns - start) / 1e9:.6f}"
+
+
+def _utc(ns: int) -> str:
+    """``2000-01-01 00:00:00.000000 UTC`` of nanoseconds since the Unix epoch."""
+    sec, rest = divmod(int(ns), 1_000_000_000)
+    stamp = datetime.fromtimestamp(sec, tz=UTC).strftime("%Y-%m-%d %H:%M:%S")
+    return f"{stamp}.{rest // 1000:06d} UTC"
+
+
+def _stage(summary: dict[str, Any]) -> str | None:
+    from imitate.pipeline.steps import STAGES
+
+    prov = summary["provenance"]
+    return prov["stage"] if prov is not None and prov["stage"] in STAGES else None
+
+
+def foxglove_layout(summary: dict[str, Any]) -> str:
+    """The layout file (``data/foxglove_<name>.json``) made for the log of ``summary``: its
+    stage's, else the one for every log."""
+    from imitate.pipeline.foxglove import file_name, layout_for
+
+    stage = _stage(summary)
+    return "data/" + file_name(layout_for(stage) if stage else "layout")
+
+
+def foxglove_line(summary: dict[str, Any]) -> str:
+    """One line: which layout to import to view the log of ``summary`` in Foxglove."""
+    stage = _stage(summary)
+    what = f"{stage} log" if stage else "not a stage's log"
+    return (f"foxglove  {what}: open it in Foxglove or Lichtblick, then Layouts -> Import from "
+            f"file -> {foxglove_layout(summary)} (python -m imitate.pipeline.foxglove DIR "
+            f"writes the layouts)")
 
 
 def format_text(summary: dict[str, Any]) -> str:
     """Human-readable form of :func:`summarize`."""
+    start = summary["start_ns"]
+    span = "" if start is None else (f"from {_utc(start)} ({_s(start)} s) to "
+                                     f"{_s(summary['end_ns'], start)} s  "
+                                     f"({summary['duration_s']:.3f} s)")
     lines = [
         f"file      {summary['file']}  (profile {summary['profile'] or '-'}, "
         f"written by {summary['library'] or '-'})",
-        f"messages  {summary['messages']}  from {_s(summary['start_ns'])} s to "
-        f"{_s(summary['end_ns'])} s"
-        + ("" if summary["duration_s"] is None else f"  ({summary['duration_s']:.3f} s)"),
-        "topics",
+        f"messages  {summary['messages']}  {span}".rstrip(),
+        "topics  (times from the log's start)" if start is not None else "topics",
     ]
     width = max([len(t["topic"]) for t in summary["topics"]] + [5])
     twidth = max([len(t["type"]) for t in summary["topics"]] + [4])
     for t in summary["topics"]:
         lines.append(
             f"  {t['topic']:<{width}}  {t['type']:<{twidth}}  {t['count']:>7} msgs  "
-            f"{_s(t['start_ns'])} .. {_s(t['end_ns'])} s"
+            f"{_s(t['start_ns'], start)} .. {_s(t['end_ns'], start)} s"
         )
     prov = summary["provenance"]
     if prov is None:

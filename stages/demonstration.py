@@ -7,8 +7,13 @@ DESIGN.md (``/demo/pose``, ``/demo/joints``, ``/demo/aperture``, ``/demo/object/
 ``/demo/markers``, ``/demo/segments``, ``/tf``).
 
 Conventions: SI units (m, rad, s); quaternions in ROS order (x, y, z, w); ``t`` in seconds from
-the recording start, strictly increasing; ``start_time_ns`` the recording start (from the file
-header where it has one, else 0), so that log_time = start_time_ns + t * 1e9.
+the recording start, strictly increasing; ``start_time_ns`` the recording start, so that
+log_time = start_time_ns + t * 1e9.
+
+Log time: a recording's own clock where it has one (a Qualisys ``TIME_STAMP``, a bag's stamps, a
+CSV's absolute time column), else the fixed epoch :data:`LOG_EPOCH_NS`, 2000-01-01 00:00:00 UTC
+(ingest sets it). A fixed epoch keeps outputs byte-identical (no wall clock), and Foxglove's
+timeline then reads a plausible date, not 1970; a simulation (no recording clock) starts there too.
 """
 
 from __future__ import annotations
@@ -17,6 +22,10 @@ from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
+
+#: log time (ns since the Unix epoch) of the start of a recording without a clock of its own, and
+#: of every simulation: 2000-01-01 00:00:00 UTC
+LOG_EPOCH_NS = 946_684_800 * 1_000_000_000
 
 
 @dataclass(frozen=True)
@@ -50,7 +59,8 @@ class Demonstration:
     child_frame_id : str
         Name of the hand frame in ``/tf``.
     start_time_ns : int
-        Recording start in nanoseconds (0 when the file has no absolute time).
+        Recording start in nanoseconds since the Unix epoch (:data:`LOG_EPOCH_NS` after ingest
+        when the file has no absolute time; 0 by default here).
     joint_names : list of str
         Names of the columns of ``joints``.
     joints : ndarray, shape (T, J) or None

@@ -4,9 +4,15 @@
 - ``/demo/joints``: sensor_msgs/msg/JointState (rad), when joint angles are known
 - ``/demo/aperture``: imitate_msgs/msg/ScalarStamped (m), when fingers are tracked
 - ``/demo/object/pose``: PoseStamped, or geometry_msgs/msg/PointStamped without orientation
-- ``/demo/markers``: visualization_msgs/msg/MarkerArray, one SPHERE per marker (``ns`` = name)
+- ``/demo/markers``: visualization_msgs/msg/MarkerArray, one SPHERE per marker (``ns`` = name;
+  the hand's markers orange, the object's blue, the others sand-coloured)
 - ``/demo/segments``: imitate_msgs/msg/SegmentArray, once, stamped at the recording start
+- ``/demo/path``: MarkerArray, once, at the recording start: the hand's path (and the object's)
+  as frame-locked line strips in the human's (and the object's) colour, for Foxglove
 - ``/tf``: tf2_msgs/msg/TFMessage: frame -> hand (and frame -> object)
+- ``/tf_static``: frame -> ``path_centre``, once: a frame at the middle of the hand's path (the
+  mean position, the frame's axes), which the Foxglove layouts look at, wherever the recording's
+  origin is
 
 log_time = recording start + sample time (ns). ``arm`` and ``info`` travel in the provenance
 record's ``info`` (keys ``arm`` and ``demo``).
@@ -19,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from imitate.pipeline.codecs.markers import marker, marker_array
+from imitate.pipeline.codecs.markers import PALETTE, marker, marker_array, path_marker
 from imitate.pipeline.log import LogReader, LogWriter, seconds_to_ns
 from imitate.pipeline.log._cdr import FixedLayout
 from imitate.pipeline.messages import header, msgclass, time_msg, time_ns
@@ -27,13 +33,33 @@ from imitate.stages.demonstration import Demonstration, Segment
 from imitate.stages.errors import InputError
 
 MARKER_SCALE = 0.014  # m, sphere diameter shown in Foxglove
+#: the static frame at the middle of the hand's path
+PATH_CENTRE = "path_centre"
+
+
+#: colour of a tracked marker that is neither the hand's nor the object's (torso, arm)
+BODY_MARKER = (0.78, 0.6, 0.45, 1.0)
 
 
 @lru_cache(maxsize=16)
-def _marker_layout(frame_id: str, names: tuple[str, ...]) -> FixedLayout:
-    msg = marker_array([marker(name, i, "SPHERE", frame_id, (MARKER_SCALE,) * 3,
-                               (0.2, 0.6, 1.0, 1.0)) for i, name in enumerate(names)])
+def _marker_layout(frame_id: str, names: tuple[str, ...],
+                   colors: tuple[tuple[float, ...], ...]) -> FixedLayout:
+    msg = marker_array([marker(name, i, "SPHERE", frame_id, (MARKER_SCALE,) * 3, color)
+                        for i, (name, color) in enumerate(zip(names, colors, strict=True))])
     return FixedLayout("visualization_msgs/msg/MarkerArray", msg)
+
+
+def _marker_colors(demo: Demonstration, names: tuple[str, ...]) -> tuple[tuple[float, ...], ...]:
+    """The hand cluster's markers in the human's colour, the object's in the object's, the
+    others (torso, arm) in :data:`BODY_MARKER` (by the markers ingest names in ``info``)."""
+    def names_in(value: Any) -> set[str]:
+        return set(value) if isinstance(value, (list, tuple)) else set()  # "none", or absent
+
+    hand_info = demo.info.get("hand")
+    hand = names_in(hand_info.get("markers") if isinstance(hand_info, dict) else None)
+    obj = names_in(demo.info.get("object"))
+    return tuple(PALETTE["object"] if n in obj else PALETTE["human"] if n in hand
+                 else BODY_MARKER for n in names)
 
 
 def write_demo(log: LogWriter, demo: Demonstration, prefix: str = "/demo") -> None:
@@ -62,7 +88,7 @@ def write_demo(log: LogWriter, demo: Demonstration, prefix: str = "/demo") -> No
             cols[f"markers.{i}.header.stamp.nanosec"] = nsec
             for k, axis in enumerate("xyz"):
                 cols[f"markers.{i}.pose.position.{axis}"] = xyz[:, k]
-        rows = _marker_layout(frame, names).encode(t_ns.size, cols)
+        rows = _marker_layout(frame, names, _marker_colors(demo, names)).encode(t_ns.size, cols)
         log.write_raw(f"{prefix}/markers", "visualization_msgs/msg/MarkerArray", rows, t_ns)
     Seg = msgclass("imitate_msgs/msg/Segment")
     segs = [
@@ -75,6 +101,7 @@ def write_demo(log: LogWriter, demo: Demonstration, prefix: str = "/demo") -> No
         header=header(demo.start_time_ns, frame), segments=segs
     )
     log.write(f"{prefix}/segments", "imitate_msgs/msg/SegmentArray", arr, demo.start_time_ns)
+    _write_paths(log, f"{prefix}/path", demo)
     if demo.position is not None:
         tfs = [(frame, demo.child_frame_id, demo.position, demo.orientation)]
         if demo.object_position is not None:
@@ -83,8 +110,22 @@ def write_demo(log: LogWriter, demo: Demonstration, prefix: str = "/demo") -> No
                 q = np.tile([0.0, 0.0, 0.0, 1.0], (t_ns.size, 1))
             tfs.append((frame, "object", demo.object_position, q))
         log.write_tf(t_ns, tfs)
+        centre = np.nanmean(np.asarray(demo.position, dtype=float), axis=0)
+        log.write_tf([demo.start_time_ns], [(frame, PATH_CENTRE, centre, (0.0, 0.0, 0.0, 1.0))],
+                     topic="/tf_static")
     log.add_info(arm=demo.arm, demo=demo.info, source=demo.source,
                  child_frame_id=demo.child_frame_id)
+
+
+def _write_paths(log: LogWriter, topic: str, demo: Demonstration) -> None:
+    """The hand's and the object's paths as line strips, once (nothing without a position)."""
+    paths = [("hand", demo.position, PALETTE["human"]),
+             ("object", demo.object_position, PALETTE["object"])]
+    markers = [path_marker(ns, i, demo.frame_id, xyz, color, demo.start_time_ns)
+               for i, (ns, xyz, color) in enumerate(paths) if xyz is not None]
+    if markers:
+        log.write(topic, "visualization_msgs/msg/MarkerArray", marker_array(markers),
+                  demo.start_time_ns)
 
 
 def _write_points(
@@ -203,7 +244,9 @@ def _read_markers(reader: LogReader, topic: str, t_ns: np.ndarray | None) -> dic
     _same_times(reader, topic, t_ns, np.asarray(times, dtype=np.int64))
     first = reader.decode(payloads[0], "visualization_msgs/msg/MarkerArray", topic)
     names = tuple(m.ns for m in first.markers)
-    rec = _marker_layout(first.markers[0].header.frame_id if names else "", names).decode(payloads)
+    colors = tuple((c.r, c.g, c.b, c.a) for c in (m.color for m in first.markers))
+    frame = first.markers[0].header.frame_id if names else ""
+    rec = _marker_layout(frame, names, colors).decode(payloads)
     out = {}
     if rec is not None:
         for i, name in enumerate(names):

@@ -25,7 +25,7 @@ from imitate.dmp import CartesianDMP, model_from_params
 from imitate.pipeline.log import LogReader, LogWriter, seconds_to_ns
 from imitate.pipeline.messages import header, msgclass, time_ns
 from imitate.stages.errors import InputError
-from imitate.stages.fit import GROUP_ORDER, Primitive, Primitives
+from imitate.stages.fit import GROUP_ORDER, PROMP_REFUSED, Primitive, Primitives
 
 TOPIC = "/dmp/model"
 MSGTYPE = "imitate_msgs/msg/DMP"
@@ -196,6 +196,8 @@ def read_models(reader: LogReader, ns: str = "") -> list[Primitive]:
     order a fit lists them)."""
     topic = f"{ns}{TOPIC}"
     if topic not in reader.topics:
+        if "/promp/model" in reader.topics:
+            raise InputError(reader.name, PROMP_REFUSED)
         raise InputError(reader.name, f"no {topic} topic (is this a fit or generalize log?)")
     out = [decode(m.msg, where=reader.name) for m in reader.messages(topics=[topic])]
     rank = {g: i for i, g in enumerate(GROUP_ORDER)}
@@ -205,8 +207,18 @@ def read_models(reader: LogReader, ns: str = "") -> list[Primitive]:
 def write_primitives(log: LogWriter, prims: Primitives, ns: str = "") -> None:
     """The models (``<ns>/dmp/model``) and their reproduction (``<ns>/dmp/rollout/pose``,
     ``.../joints``, ``.../aperture``) of a :class:`~imitate.stages.fit.Primitives`."""
+    write_models(log, prims.items, int(prims.start_time_ns), ns)
+    write_reproduction(log, prims, f"{ns}/dmp/rollout")
+
+
+def write_reproduction(log: LogWriter, prims: Primitives, prefix: str) -> None:
+    """``<prefix>/pose`` (PoseStamped), ``<prefix>/joints`` (JointState) and
+    ``<prefix>/aperture`` (ScalarStamped) of ``prims.reproduction``, for the groups it has, and
+    ``<prefix>/path`` (MarkerArray, once at the start: the whole path as a line strip in the
+    DMP's colour, for Foxglove's 3D panel)."""
+    from imitate.pipeline.codecs.markers import PALETTE, marker_array, path_marker
+
     start = int(prims.start_time_ns)
-    write_models(log, prims.items, start, ns)
     ro = prims.reproduction
     for group in ("pose", "position"):
         if group in ro:
@@ -214,16 +226,43 @@ def write_primitives(log: LogWriter, prims: Primitives, ns: str = "") -> None:
             Q = r.get("orientation")
             if Q is None:
                 Q = np.tile([0.0, 0.0, 0.0, 1.0], (len(r["t"]), 1))
-            log.write_poses(f"{ns}/dmp/rollout/pose", seconds_to_ns(r["t"], start),
-                            r["position"][:, :3], Q, prims.frame_id)
+            t_ns = seconds_to_ns(r["t"], start)
+            log.write_poses(f"{prefix}/pose", t_ns, r["position"][:, :3], Q, prims.frame_id)
+            if len(t_ns):
+                line = path_marker("dmp", 0, prims.frame_id, r["position"][:, :3],
+                                   PALETTE["dmp"], int(t_ns[0]))
+                log.write(f"{prefix}/path", "visualization_msgs/msg/MarkerArray",
+                          marker_array([line]), int(t_ns[0]))
     if "joints" in ro:
         r = ro["joints"]
-        log.write_joint_states(f"{ns}/dmp/rollout/joints", seconds_to_ns(r["t"], start),
+        log.write_joint_states(f"{prefix}/joints", seconds_to_ns(r["t"], start),
                                list(prims.joint_names), r["position"])
     if "aperture" in ro:
         r = ro["aperture"]
-        log.write_scalars(f"{ns}/dmp/rollout/aperture", seconds_to_ns(r["t"], start),
+        log.write_scalars(f"{prefix}/aperture", seconds_to_ns(r["t"], start),
                           r["position"][:, 0], prims.frame_id)
+
+
+def read_reproduction(reader: LogReader, prefix: str, items: list[Primitive], start: int
+                      ) -> tuple[dict[str, dict[str, np.ndarray]], list[str]]:
+    """What :func:`write_reproduction` wrote under ``prefix`` (t in s from ``start``), and the
+    joint names."""
+    repro: dict[str, dict[str, np.ndarray]] = {}
+    if f"{prefix}/pose" in reader.topics:
+        ps = reader.poses(f"{prefix}/pose")
+        group = "pose" if any(p.group == "pose" for p in items) else "position"
+        repro[group] = {"t": (ps.t_ns - start) / 1e9, "position": ps.position}
+        if group == "pose":
+            repro[group]["orientation"] = ps.orientation
+    joint_names: list[str] = []
+    if f"{prefix}/joints" in reader.topics:
+        js = reader.joint_states(f"{prefix}/joints")
+        repro["joints"] = {"t": (js.t_ns - start) / 1e9, "position": js.position}
+        joint_names = list(js.names)
+    if f"{prefix}/aperture" in reader.topics:
+        t, a = reader.scalars(f"{prefix}/aperture")
+        repro["aperture"] = {"t": (t - start) / 1e9, "position": a[:, None]}
+    return repro, joint_names
 
 
 def read_primitives_log(reader: LogReader, ns: str = "") -> Primitives:
@@ -235,21 +274,7 @@ def read_primitives_log(reader: LogReader, ns: str = "") -> Primitives:
     items = read_models(reader, ns)
     first = next(reader.messages(topics=[f"{ns}{TOPIC}"])).msg
     start = time_ns(first.header.stamp) - round(float(first.segment_start) * 1e9)
-    repro: dict[str, dict[str, np.ndarray]] = {}
-    if f"{ns}/dmp/rollout/pose" in reader.topics:
-        ps = reader.poses(f"{ns}/dmp/rollout/pose")
-        group = "pose" if any(p.group == "pose" for p in items) else "position"
-        repro[group] = {"t": (ps.t_ns - start) / 1e9, "position": ps.position}
-        if group == "pose":
-            repro[group]["orientation"] = ps.orientation
-    joint_names: list[str] = []
-    if f"{ns}/dmp/rollout/joints" in reader.topics:
-        js = reader.joint_states(f"{ns}/dmp/rollout/joints")
-        repro["joints"] = {"t": (js.t_ns - start) / 1e9, "position": js.position}
-        joint_names = list(js.names)
-    if f"{ns}/dmp/rollout/aperture" in reader.topics:
-        t, a = reader.scalars(f"{ns}/dmp/rollout/aperture")
-        repro["aperture"] = {"t": (t - start) / 1e9, "position": a[:, None]}
+    repro, joint_names = read_reproduction(reader, f"{ns}/dmp/rollout", items, start)
     return Primitives(items, repro, {}, items[0].frame_id if items else "capture", start,
                       joint_names)
 

@@ -1,4 +1,4 @@
-"""``imitate generalize``: new DMPs for new task situations from a library of fit logs (LWR)."""
+"""``imitate generalize``: new DMPs for new task situations from a library of fit logs."""
 
 from __future__ import annotations
 
@@ -17,10 +17,13 @@ from imitate.stages.generalize import GeneralizeParams
 def command(inputs: tuple[str, ...], output: str, **options: object) -> None:
     """Generalize the DMPs of FIT.mcap... (one per demonstration) to new task parameters.
 
-    Locally weighted regression (Ude et al. 2010) from each demonstration's task parameter to
-    its DMP parameters (weights of every DOF, goal, duration); bandwidth and ridge chosen by
-    leave-one-out. The task parameters object_* need the demonstration logs (ingest/mirror
-    output) among the inputs. Writes /lwr/model and, per query, /dmp/model and
-    /dmp/rollout/pose.
+    From each demonstration's task parameter to its DMP parameters (weights of every DOF, goal,
+    duration): locally weighted regression (--method lwr, Ude et al. 2010; bandwidth and ridge
+    by leave-one-out), Gaussian process regression (gpr; hyperparameters by marginal
+    likelihood), a ProMP of the demonstrations conditioned on the task parameter (promp), or a
+    baseline (nearest, mean, linear). The leave-one-out path and goal errors of every method
+    and the repetition-noise floor go into the provenance. The task parameters object_* need
+    the demonstration logs (ingest/mirror output) among the inputs. Writes /lwr/model and, per
+    query, /dmp/model and /dmp/rollout/pose.
     """
     echo_summary(run_step("generalize", list(inputs), output, given(GeneralizeParams, options)))

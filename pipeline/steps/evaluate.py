@@ -5,8 +5,9 @@ generalize logs reproductions (``/dmp/rollout/pose``), paired with the demonstra
 fitted to when that log is among the inputs (by its sha256 in the fit's provenance; compared over
 the time span the rollout covers), simulate logs the ``/sim/*`` states and ``/sim/metrics``;
 generalize logs may carry leave-one-out errors in their provenance info (``loo``,
-``loo_by_segment``: taken from the first input that has them; the generalize logs of one pipeline
-share their library, so they all carry the same). ``/eval/metrics`` holds one
+``loo_by_segment`` in the segments' execution order, and the noise floor ``loo_floor``: taken
+from the first input that has them; the generalize logs of one pipeline share their library, so
+they all carry the same). ``/eval/metrics`` holds one
 ``diagnostic_msgs/msg/DiagnosticStatus`` per item (level OK when every check passes, ERROR when one
 fails, values = the metrics as KeyValue).
 """
@@ -24,6 +25,7 @@ from imitate.pipeline.codecs.demo import read_demo
 from imitate.pipeline.log import LogReader, LogWriter
 from imitate.pipeline.messages import header, msgclass
 from imitate.pipeline.provenance import Provenance
+from imitate.stages.demonstration import LOG_EPOCH_NS
 from imitate.stages.errors import InputError
 from imitate.stages.evaluate import (
     EvaluateParams,
@@ -67,8 +69,9 @@ def _simulation(name: str, reader: LogReader) -> Simulation:
     if "/sim/joint_states" in reader.topics:
         qd = reader.joint_states("/sim/joint_states").velocity
     logged: dict[str, float] = {}
-    if "/sim/metrics" in reader.topics:
+    if "/sim/metrics" in reader.topics:  # the summary (latched: the last message counts)
         for m in reader.messages("/sim/metrics"):
+            logged = {}
             for status in m.msg.status:
                 for kv in status.values:
                     try:
@@ -78,7 +81,8 @@ def _simulation(name: str, reader: LogReader) -> Simulation:
     frames = []
     if "/sim/camera/image" in reader.topics:
         frames = [bytes(m.msg.data) for m in reader.messages("/sim/camera/image")]
-    return Simulation(name, ee.t_ns / 1e9, ee.position, ee.orientation, tgt.position,
+    t = (ee.t_ns - ee.t_ns[0]) / 1e9  # from the episode's start (its log time is the epoch)
+    return Simulation(name, t, ee.position, ee.orientation, tgt.position,
                       tgt.orientation, obj.position, gripper, qd, logged, frames)
 
 
@@ -121,6 +125,7 @@ def collect(inputs: list[Path], digests: list[str]) -> dict[str, Any]:
     reproductions, simulations = [], []
     generalization: dict[str, dict[str, float]] = {}
     by_segment: dict[str, dict[str, dict[str, float]]] = {}
+    floor: dict[str, dict[str, float]] = {}
     for (_, reader), name, digest in zip(readers, names, digests, strict=True):
         if "/demo/pose" in reader.topics or "/demo/joints" in reader.topics:
             demo = read_demo(reader)
@@ -137,13 +142,18 @@ def collect(inputs: list[Path], digests: list[str]) -> dict[str, Any]:
             generalization = {m: {k: float(v) for k, v in values.items()}
                               for m, values in loo.items()}
             per = prov.info.get("loo_by_segment") or {}
+            order = list(prov.info.get("generalize", {}).get("segments", []))
+            order += [label for label in per if label not in order]  # execution order
             by_segment = {label: {m: {k: float(v) for k, v in values.items()}
-                                  for m, values in table.items()}
-                          for label, table in per.items()}
+                                  for m, values in per[label].items()}
+                          for label in order if label in per}
+            floor = {label: {k: float(v) for k, v in values.items()}
+                     for label, values in (prov.info.get("loo_floor") or {}).items()}
     stages = [n.split(":", 1)[0] for n in names]
     return {"demos": demos, "reproductions": reproductions, "simulations": simulations,
             "generalization": generalization or None,
-            "generalization_by_segment": by_segment or None, "stages": stages}
+            "generalization_by_segment": by_segment or None,
+            "generalization_floor": floor or None, "stages": stages}
 
 
 def _diagnostics(ev: Evaluation) -> Any:
@@ -163,13 +173,15 @@ def _diagnostics(ev: Evaluation) -> Any:
         values = [KV(key=m.name, value=repr(float(m.value))) for m in metrics]
         statuses.append(Status(level=np.int8(level).item(), name=item, message=msg,
                                hardware_id="imitate", values=values))
-    return msgclass("diagnostic_msgs/msg/DiagnosticArray")(header=header(0, ""),
+    return msgclass("diagnostic_msgs/msg/DiagnosticArray")(header=header(LOG_EPOCH_NS, ""),
                                                            status=statuses)
 
 
 def write(log: LogWriter, ev: Evaluation) -> None:
-    """``/eval/metrics`` (one DiagnosticStatus per item) and the failed checks into the info."""
-    log.write("/eval/metrics", "diagnostic_msgs/msg/DiagnosticArray", _diagnostics(ev), 0)
+    """``/eval/metrics`` (one DiagnosticStatus per item, at the log epoch: an evaluation has no
+    clock of its own) and the failed checks into the info."""
+    log.write("/eval/metrics", "diagnostic_msgs/msg/DiagnosticArray", _diagnostics(ev),
+              LOG_EPOCH_NS)
     log.add_info(failed=[f"{m.item} {m.name}" for m in ev.failed])
 
 

@@ -15,6 +15,8 @@ from pathlib import Path
 
 from imitate.pipeline.codecs.demo import read_demo
 from imitate.pipeline.codecs.dmp import read_primitives_log, write_primitives
+from imitate.pipeline.codecs.promp import TOPIC as PROMP_TOPIC
+from imitate.pipeline.codecs.promp import read_promps_log, write_promps
 from imitate.pipeline.log import LogReader, LogWriter
 from imitate.pipeline.provenance import Provenance
 from imitate.stages.errors import InputError
@@ -24,39 +26,68 @@ STAGE = "fit"
 PARAMS = FitParams
 
 
+def _read_demos(inputs: list[Path]) -> list:
+    demos = []
+    for path in inputs:
+        r = LogReader(path)
+        if "/demo/pose" not in r.topics and "/demo/joints" not in r.topics:
+            raise InputError(str(path), "not a demonstration log (ingest or mirror output: "
+                             "/demo/pose or /demo/joints)")
+        demos.append(read_demo(r))
+    return demos
+
+
 def run(inputs: list[Path], output: Path, params: FitParams, provenance: Provenance) -> str:
-    """Fit the one input log into ``output``; returns the summary line."""
-    if len(inputs) != 1:
-        raise InputError(None, f"fit takes one input log, not {len(inputs)}")
+    """Fit the input log(s) into ``output``; returns the summary line.
+
+    One demonstration log: its DMPs. Several: one DMP per shared segment and group from all of
+    them (``stages.fit._many``), or with ``--model promp`` one ProMP per segment and group.
+    """
+    if not inputs:
+        raise InputError(None, "fit needs a demonstration log")
     name = str(inputs[0])
-    demo = read_demo(LogReader(inputs[0]))
+    demos = _read_demos(inputs)
+    by_source = {d.source: str(p) for d, p in zip(demos, inputs, strict=True)}
     try:
-        result = fit(demo, params)
+        result = fit(demos[0] if len(demos) == 1 else demos, params)
     except InputError as exc:
-        raise InputError(name if exc.path in (None, demo.source) else exc.path,
-                         exc.message) from None
+        where = by_source.get(exc.path, exc.path) if exc.path else (name if len(demos) == 1
+                                                                     else None)
+        raise InputError(where, exc.message) from None
     with LogWriter(output, provenance) as log:
         write(log, result)
     n_seg = len(result.info["segments"])
     groups = ", ".join(result.info["groups"])
     kind = params.formulation
-    if params.model == "rhythmic":
+    if params.model == "promp":
+        cov = [v for e in result.info["errors"].values() for k, v in e.items()
+               if k.endswith("coverage_2sigma")]
+        kind = f"ProMP, {min(cov):.0%} of the demonstrated samples within 2 sigma"
+    elif params.model == "rhythmic":
         periods = sorted({round(e["period_s"], 3) for e in result.info["errors"].values()})
         kind = f"rhythmic, period {', '.join(f'{p:g}' for p in periods)} s"
-    return (f"fit: {Path(name).name}: {n_seg} segment(s) x ({groups}) = "
+    what = Path(name).name if len(demos) == 1 else f"{len(demos)} demonstrations"
+    return (f"fit: {what}: {n_seg} segment(s) x ({groups}) = "
             f"{len(result.items)} primitives, {params.n_basis} basis, "
             f"{kind}{_worst(result.info['errors'])} -> {output}")
 
 
 def write(log: LogWriter, prims: Primitives) -> None:
-    """The models, their reproduction and the fit's info, into an open log."""
-    write_primitives(log, prims)
+    """The models, their reproduction and the fit's info, into an open log (ProMPs:
+    ``/promp/model`` and their means on ``/promp/rollout/*``)."""
+    if prims.probabilistic:
+        write_promps(log, prims)
+    else:
+        write_primitives(log, prims)
     log.add_info(fit=prims.info)
 
 
 def read(reader: LogReader) -> Primitives:
     """A fit log (or the first query of a generalize log) as :class:`Primitives`."""
-    prims = read_primitives_log(reader)
+    if PROMP_TOPIC in reader.topics and "/dmp/model" not in reader.topics:
+        prims = read_promps_log(reader)
+    else:
+        prims = read_primitives_log(reader)
     prov = reader.provenance
     if prov is not None and prov.stage == STAGE:
         prims.params = FitParams.from_dict(prov.params)

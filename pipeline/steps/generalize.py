@@ -53,6 +53,10 @@ def _read_inputs(inputs: list[Path], digests: list[str]) -> tuple[list, dict]:
         r = LogReader(path)
         if "/dmp/model" in r.topics:
             fits.append((str(path), read_fit(r), r.provenance))
+        elif "/promp/model" in r.topics:
+            raise InputError(str(path), "holds ProMPs (imitate fit --model promp): generalize "
+                             "takes one DMP fit per demonstration, and --method promp learns "
+                             "its ProMP from them")
         elif "/demo/pose" in r.topics or "/demo/joints" in r.topics:
             demos[digest] = read_demo(r)
             demo_names.append(path.name)
@@ -81,8 +85,17 @@ def run(inputs: list[Path], output: Path, params: GeneralizeParams,
         write(log, result)
     best = ""
     if result.loo:
-        best = " | LOO path error " + ", ".join(
-            f"{m} {v['path_error_m'] * 1e3:.1f} mm" for m, v in result.loo.items())
+        best = " | LOO path/goal error (mm): " + ", ".join(
+            f"{m} {v['path_error_m'] * 1e3:.1f}/{v['goal_error_m'] * 1e3:.1f}"
+            for m, v in result.loo.items())
+        if "mean" in result.floor:
+            f = result.floor["mean"]
+            best += (f"; noise floor {f['path_error_m'] * 1e3:.1f}/"
+                     f"{f['goal_error_m'] * 1e3:.1f}")
+    spread = result.info.get("predictive_std")
+    if spread and spread[0]:
+        goal = max(v["goal_m"] for v in spread[0].values())
+        best += f"; first query's predictive goal spread {goal * 1e3:.1f} mm"
     n = len(result.queries)
     return (f"generalize: {len(fits)} demonstrations x {len(result.labels)} segment(s) "
             f"({', '.join(result.labels)}), {params.method}, {n} quer"
@@ -100,6 +113,8 @@ def write(log: LogWriter, g: Generalized) -> None:
     log.add_info(generalize=g.info)
     if g.loo:
         log.add_info(loo=g.loo, loo_by_segment=g.loo_by_segment)
+    if g.floor:
+        log.add_info(loo_floor=g.floor)
 
 
 def read(reader: LogReader) -> Generalized:
@@ -115,7 +130,8 @@ def read(reader: LogReader) -> Generalized:
     gen = info.get("generalize", {})
     return Generalized(queries, {}, list(gen.get("segments", [])), info.get("loo", {}),
                        info.get("loo_by_segment", {}), gen, params,
-                       [i["name"] for i in prov.inputs] if prov is not None else [])
+                       [i["name"] for i in prov.inputs] if prov is not None else [],
+                       info.get("loo_floor", {}))
 
 
 def _lwr_msg(m: SegmentModel, label: str, group: str, p: GeneralizeParams,

@@ -1,22 +1,34 @@
 """The simulate step: a fit (or generalize) log in, a simulated grasp-and-lift log out.
 
 Reads the primitives (``/dmp/model``) with :mod:`pipeline.codecs.dmp`, calls
-:func:`stages.simulate.simulate` and writes, at 100 Hz from log time 0 (DESIGN.md):
+:func:`stages.simulate.simulate` and writes, at 100 Hz from log time ``LOG_EPOCH_NS``
+(2000-01-01 00:00:00 UTC: a simulation has no recording clock; DESIGN.md):
 
 - ``/sim/joint_states`` (sensor_msgs/msg/JointState: 6 arm + 3 finger joints; effort = the
   torques applied to the plant, N m),
 - ``/sim/ee_pose``, ``/sim/ee_target``, ``/sim/object/pose`` (geometry_msgs/msg/PoseStamped,
   frame ``robot_base``),
 - ``/sim/gripper`` (imitate_msgs/msg/ScalarStamped: mean finger closure, 0 open .. 1 closed),
+  ``/sim/contacts`` (fingers on the bottle), ``/sim/phase`` (index into ``SimResult.phases``),
+- per-step metrics as time series (ScalarStamped): ``/sim/lift_height`` (m, the bottle's
+  height above its rest height: ``lifted_height_m`` at the end), ``/sim/tracking_error`` (m,
+  ``|p_ee - p_target|``) and ``/sim/tracking_error_angle`` (rad, the angle of
+  ``q_ee^-1 q_target``), whose RMS over the reach and transport are ``tracking_rms_mm`` and
+  ``tracking_rms_deg``; the grip's torques are the fingers' efforts in ``/sim/joint_states``,
 - ``/sim/joint_trajectory`` (trajectory_msgs/msg/JointTrajectory: the executed arm reference,
-  one message at t = 0, what a Jaco's ROS 2 joint-trajectory controller would take),
-- ``/tf`` (robot_base -> grip_site, bottle and every arm and hand body: b_base .. b_6, hand,
-  the finger links),
-- ``/sim/robot/markers`` (visualization_msgs/msg/MarkerArray: the arm as a line strip through
-  its links, the bottle as a cylinder and each obstacle (``--obstacle``) as a sphere, so
-  Foxglove draws the scene without a URDF),
+  one message at the start, what a Jaco's ROS 2 joint-trajectory controller would take),
+- ``/tf_static`` and ``/tf``: the kinematic tree of the scene's bodies
+  (:mod:`pipeline.codecs.robot_geometry`: ``world`` -> ``robot_base`` -> ``b_base`` -> ``b_1``
+  -> ... -> ``hand`` -> fingers, ``hand`` -> ``grip_site``, ``world`` -> ``bottle``,
+  ``world`` -> ``side_camera``); static transforms once, the moving ones at every sample,
+- ``/sim/robot/markers`` (visualization_msgs/msg/MarkerArray, once at the start, frame-locked:
+  the robot's, the table's, the bottle's and every obstacle's visual geometry from the MuJoCo
+  model, each in its body's frame, so Foxglove draws the scene moving with ``/tf``),
+- ``/sim/path`` (MarkerArray, once: the DMP's end-effector target path as a line strip),
 - ``/sim/metrics`` (diagnostic_msgs/msg/DiagnosticArray: one status, the metrics as KeyValue),
-- ``/sim/camera/image`` (sensor_msgs/msg/CompressedImage, JPEG) when ``render`` is set.
+  latched: stamped at the start, so that a panel shows it wherever the scrubber is,
+- ``/sim/camera/image`` (sensor_msgs/msg/CompressedImage, JPEG, frame ``side_camera``) when
+  ``render`` is set.
 
 Metrics and the planning decisions (taus, grasp pose) also go into the provenance ``info``.
 Wall-clock numbers (real-time factor) are only in the summary line, never in the file.
@@ -24,14 +36,17 @@ Wall-clock numbers (real-time factor) are only in the summary line, never in the
 
 from __future__ import annotations
 
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from imitate.dmp.rotations import angle_between
 from imitate.pipeline.log import LogReader, LogWriter, seconds_to_ns
 from imitate.pipeline.messages import header, msgclass
 from imitate.pipeline.provenance import Provenance
+from imitate.stages.demonstration import LOG_EPOCH_NS
 from imitate.stages.errors import InputError
 from imitate.stages.simulate import SimResult, SimulateParams
 
@@ -39,16 +54,15 @@ STAGE = "simulate"
 PARAMS = SimulateParams
 FRAME = "robot_base"
 ARM_TRAJECTORY_RATE = 100.0
+#: the frames of the tree that are not links of the robot (:func:`read`)
+NOT_LINKS = ("world", "robot_base", "grip_site", "bottle")
 
 
 def read_primitives(path: Path) -> dict[str, Any]:
     """The pose primitives of a fit/generalize log, by segment label (``pipeline.codecs.dmp``)."""
     from imitate.pipeline.codecs import dmp as dmp_codec
 
-    reader = LogReader(path)
-    if "/dmp/model" not in reader.topics:
-        raise InputError(str(path), "no /dmp/model topic (is this a fit or generalize log?)")
-    return dmp_codec.read_primitives(reader)
+    return dmp_codec.read_primitives(LogReader(path))  # says what is wrong with a log
 
 
 def write(log: LogWriter, r: SimResult) -> None:
@@ -60,7 +74,8 @@ def write(log: LogWriter, r: SimResult) -> None:
 
 def write_log(log: LogWriter, r: SimResult) -> None:
     """Write a :class:`~imitate.stages.simulate.SimResult` to the simulate topics."""
-    t = seconds_to_ns(r.t)
+    t = seconds_to_ns(r.t, LOG_EPOCH_NS)
+    t0 = int(t[0])
     log.write_joint_states("/sim/joint_states", t, r.joint_names, r.q, r.qd, r.effort,
                            frame_id=FRAME)
     log.write_poses("/sim/ee_pose", t, r.ee_position, r.ee_orientation, FRAME)
@@ -69,42 +84,45 @@ def write_log(log: LogWriter, r: SimResult) -> None:
     log.write_scalars("/sim/gripper", t, r.gripper, FRAME)
     log.write_scalars("/sim/contacts", t, np.asarray(r.contacts, float), FRAME)
     log.write_scalars("/sim/phase", t, np.asarray(r.phase, float), FRAME)
-    links = [(FRAME, name.split("/")[-1], r.link_position[:, i], r.link_orientation[:, i])
-             for i, name in enumerate(r.link_names)] if r.link_position is not None else []
-    log.write_tf(t, [(FRAME, "grip_site", r.ee_position, r.ee_orientation),
-                     (FRAME, "bottle", r.bottle_position, r.bottle_orientation), *links])
-    if r.link_position is not None:
-        _write_robot_markers(log, t, r)
+    # the bottle rests at half its height (the metrics' rest height), else where it started
+    rest = (0.5 * float(r.info["bottle_height"]) if "bottle_height" in r.info
+            else float(r.bottle_position[0, 2]))
+    log.write_scalars("/sim/lift_height", t, r.bottle_position[:, 2] - rest, FRAME)
+    log.write_scalars("/sim/tracking_error", t,
+                      np.linalg.norm(r.ee_position - r.target_position, axis=1), FRAME)
+    log.write_scalars("/sim/tracking_error_angle", t,
+                      angle_between(r.ee_orientation, r.target_orientation), FRAME)
+    _write_scene(log, t, r)
     log.write("/sim/joint_trajectory", "trajectory_msgs/msg/JointTrajectory",
-              _trajectory(r), 0)
-    log.write("/sim/metrics", "diagnostic_msgs/msg/DiagnosticArray", _diagnostics(r),
-              int(t[-1]))
+              _trajectory(r, t0), t0)
+    log.write("/sim/metrics", "diagnostic_msgs/msg/DiagnosticArray", _diagnostics(r, t0), t0)
     if r.frames:
         from imitate.stages.simulate import jpeg_bytes
 
         Img = msgclass("sensor_msgs/msg/CompressedImage")
-        for ti, frame in zip(seconds_to_ns(np.asarray(r.frame_times)), r.frames, strict=True):
+        times = seconds_to_ns(np.asarray(r.frame_times), LOG_EPOCH_NS)
+        for ti, frame in zip(times, r.frames, strict=True):
             data = np.frombuffer(jpeg_bytes(frame), dtype=np.uint8)
             log.write("/sim/camera/image", "sensor_msgs/msg/CompressedImage",
                       Img(header=header(int(ti), "side_camera"), format="jpeg", data=data),
                       int(ti))
 
 
-def _trajectory(r: Any) -> Any:
+def _trajectory(r: Any, t0: int) -> Any:
     Traj = msgclass("trajectory_msgs/msg/JointTrajectory")
     Point = msgclass("trajectory_msgs/msg/JointTrajectoryPoint")
     Dur = msgclass("builtin_interfaces/msg/Duration")
     empty = np.zeros(0)
     points = []
-    for ti, q, qd in zip(seconds_to_ns(r.t), r.q_ref, r.qd_ref, strict=True):
+    for ti, q, qd in zip(seconds_to_ns(r.t), r.q_ref, r.qd_ref, strict=True):  # from 0
         sec, nsec = divmod(int(ti), 1_000_000_000)
         points.append(Point(positions=np.asarray(q, float), velocities=np.asarray(qd, float),
                             accelerations=empty, effort=empty,
                             time_from_start=Dur(sec=sec, nanosec=nsec)))
-    return Traj(header=header(0, FRAME), joint_names=list(r.joint_names[:6]), points=points)
+    return Traj(header=header(t0, FRAME), joint_names=list(r.joint_names[:6]), points=points)
 
 
-def _diagnostics(r: Any) -> Any:
+def _diagnostics(r: Any, t0: int) -> Any:
     Arr = msgclass("diagnostic_msgs/msg/DiagnosticArray")
     Status = msgclass("diagnostic_msgs/msg/DiagnosticStatus")
     KV = msgclass("diagnostic_msgs/msg/KeyValue")
@@ -119,61 +137,78 @@ def _diagnostics(r: Any) -> Any:
                 f"{m['obstacle_clearance_m'] * 1e3:.1f} mm")
     status = Status(level=0 if ok else 1, name="simulate/grasp_and_lift", message=msg,
                     hardware_id="jaco", values=values)
-    return Arr(header=header(seconds_to_ns(r.t)[-1], FRAME), status=[status])
+    return Arr(header=header(t0, FRAME), status=[status])
 
 
-def _robot_layout(n_chain: int, radius: float, height: float,
-                  obstacles: list[list[float]] | None = None) -> Any:
-    from imitate.pipeline.codecs.markers import marker, marker_array
-    from imitate.pipeline.log._cdr import FixedLayout
+@lru_cache(maxsize=8)
+def _scene_markers(radius: float, height: float, obstacles: tuple[tuple[float, ...], ...],
+                   stamp_ns: int) -> tuple[Any, bytes]:
+    """The scene compiled as the simulation had it (bottle size, obstacles) and its geometry
+    MarkerArray, serialized (the same for every log of one scene: kept for the process)."""
+    from imitate.pipeline.codecs.markers import marker_array
+    from imitate.pipeline.codecs.robot_geometry import geometry_markers
+    from imitate.pipeline.messages import typestore
+    from imitate.stages.simulate import build_scene
 
-    markers = [
-        marker("arm", 0, "LINE_STRIP", FRAME, (0.05, 0.0, 0.0), (0.15, 0.15, 0.15, 1.0),
-               n_points=n_chain),
-        marker("bottle", 1, "CYLINDER", FRAME, (2 * radius, 2 * radius, height),
-               (0.1, 0.35, 0.8, 1.0)),
-    ]
-    for i, (x, y, z, r) in enumerate(obstacles or []):  # static spheres, robot_base
-        m = marker("obstacle", 2 + i, "SPHERE", FRAME, (2 * r, 2 * r, 2 * r),
-                   (0.85, 0.25, 0.2, 0.6))
-        m.pose.position.x, m.pose.position.y, m.pose.position.z = float(x), float(y), float(z)
-        markers.append(m)
-    return FixedLayout("visualization_msgs/msg/MarkerArray", marker_array(markers))
+    scene = build_scene(SimulateParams(bottle_radius=radius, bottle_height=height,
+                                       obstacles=obstacles))
+    msg = marker_array(geometry_markers(scene.model, scene.tcp_site, stamp_ns))
+    return scene, bytes(typestore().serialize_cdr(msg, "visualization_msgs/msg/MarkerArray"))
 
 
-def _write_robot_markers(log: LogWriter, t: np.ndarray, r: Any) -> None:
-    """``/sim/robot/markers``: the arm as a line strip through its links (base to hand), the
-    bottle as a cylinder and every obstacle as a sphere (``info["obstacles"]``: X, Y, Z, R in
-    robot_base, m), for Foxglove's 3D panel (no robot description file needed)."""
-    chain = [i for i, n in enumerate(r.link_names) if "finger" not in n]
-    radius = float(r.info.get("bottle_radius", 0.0325))
-    height = float(r.info.get("bottle_height", 0.2))
-    obstacles = [list(map(float, o)) for o in r.info.get("obstacles", [])]
-    layout = _robot_layout(len(chain), radius, height, obstacles)
-    sec, nsec = np.divmod(t, 1_000_000_000)
-    cols: dict[str, Any] = {}
-    for m in range(2 + len(obstacles)):
-        cols[f"markers.{m}.header.stamp.sec"] = sec
-        cols[f"markers.{m}.header.stamp.nanosec"] = nsec
-    for j, i in enumerate(chain):
-        for k, axis in enumerate("xyz"):
-            cols[f"markers.0.points.{j}.{axis}"] = r.link_position[:, i, k]
-    for k, axis in enumerate("xyz"):
-        cols[f"markers.1.pose.position.{axis}"] = r.bottle_position[:, k]
-    for k, axis in enumerate("xyzw"):
-        cols[f"markers.1.pose.orientation.{axis}"] = r.bottle_orientation[:, k]
-    log.write_raw("/sim/robot/markers", "visualization_msgs/msg/MarkerArray",
-                  layout.encode(t.size, cols), t)
+def _write_scene(log: LogWriter, t: np.ndarray, r: Any) -> None:
+    """``/tf_static`` and ``/tf`` (the scene's kinematic tree at the logged joint angles),
+    ``/sim/robot/markers`` (its visual geometry) and ``/sim/path`` (the DMP's path), the last
+    two once at ``t[0]``."""
+    from imitate.pipeline.codecs.markers import PALETTE, marker_array, path_marker
+    from imitate.pipeline.codecs.robot_geometry import frame_tree
+    from imitate.pipeline.codecs.tf_tree import write_tree
+
+    default = SimulateParams()
+    obstacles = tuple(tuple(float(v) for v in o) for o in r.info.get("obstacles", []))
+    scene, markers = _scene_markers(float(r.info.get("bottle_radius", default.bottle_radius)),
+                                    float(r.info.get("bottle_height", default.bottle_height)),
+                                    obstacles, int(t[0]))
+    tree = frame_tree(scene.model, scene.tcp_site, r.joint_names, r.q,
+                      {"bottle": (r.bottle_position, r.bottle_orientation)})
+    write_tree(log, t, tree)
+    log.write_raw("/sim/robot/markers", "visualization_msgs/msg/MarkerArray", [markers],
+                  t[:1])
+    path = marker_array([path_marker("dmp", 0, FRAME, r.target_position, PALETTE["dmp"],
+                                     int(t[0]))])
+    log.write("/sim/path", "visualization_msgs/msg/MarkerArray", path, int(t[0]))
 
 
 #: what :func:`read` reads
 READ_TOPICS = ("/sim/joint_states", "/sim/ee_pose", "/sim/ee_target", "/sim/object/pose",
-               "/sim/joint_trajectory", "/tf", "/sim/gripper", "/sim/contacts", "/sim/phase")
+               "/sim/joint_trajectory", "/tf", "/tf_static", "/sim/gripper", "/sim/contacts",
+               "/sim/phase")
+
+
+def _links(reader: LogReader) -> tuple[tuple[str, ...], np.ndarray | None, np.ndarray | None]:
+    """The robot's link frames of the tf tree and their poses in ``robot_base`` (the chain
+    composed back), (M, L, 3) and (M, L, 4)."""
+    from imitate.pipeline.codecs.tf_tree import read_tree, relative
+
+    if "/tf" not in reader.topics:
+        return (), None, None
+    t, tree = read_tree(reader)
+    links = [f for f in tree.frames if f not in NOT_LINKS and not f.endswith("_camera")]
+    if not links:
+        return (), None, None
+    base = tree.pose(FRAME, t.size) if FRAME in tree.frames else (np.zeros((t.size, 3)),
+                                                                 np.tile([0, 0, 0, 1.0],
+                                                                         (t.size, 1)))
+    poses = [relative(*base, *tree.pose(f, t.size)) for f in links]
+    return (tuple(links), np.stack([p for p, _ in poses], axis=1),
+            np.stack([q for _, q in poses], axis=1))
 
 
 def read(reader: LogReader) -> SimResult:
     """A simulate log back as a :class:`~imitate.stages.simulate.SimResult` (no camera frames:
-    the log holds them as JPEG; ``timing`` is empty, wall-clock numbers are never logged)."""
+    the log holds them as JPEG; ``timing`` is empty, wall-clock numbers are never logged).
+    Times count from the first sample; the links are the robot's frames of the tf tree, their
+    poses in ``robot_base``."""
     reader.prefetch([t for t in READ_TOPICS if t in reader.topics])  # one pass over the log
     js = reader.joint_states("/sim/joint_states")
     ee, tgt = reader.poses("/sim/ee_pose"), reader.poses("/sim/ee_target")
@@ -181,8 +216,7 @@ def read(reader: LogReader) -> SimResult:
     traj = next(reader.messages(topics=["/sim/joint_trajectory"])).msg
     q_ref = np.array([pt.positions for pt in traj.points], dtype=float)
     qd_ref = np.array([pt.velocities for pt in traj.points], dtype=float)
-    tf = reader.transforms("/tf")
-    links = [k for k in tf if k[1] not in ("grip_site", "bottle")]
+    link_names, link_p, link_q = _links(reader)
     prov = reader.provenance
     info = dict(prov.info.get("simulate", {})) if prov is not None else {}
     metrics = info.pop("metrics", {})
@@ -191,16 +225,15 @@ def read(reader: LogReader) -> SimResult:
         return reader.scalars(topic)[1] if topic in reader.topics else np.zeros(len(js.t_ns))
 
     return SimResult(
-        t=js.t_ns / 1e9, joint_names=list(js.names), q=js.position, qd=js.velocity,
-        effort=js.effort, ee_position=ee.position, ee_orientation=ee.orientation,
-        target_position=tgt.position, target_orientation=tgt.orientation,
-        bottle_position=obj.position, bottle_orientation=obj.orientation,
-        gripper=scalars("/sim/gripper"), contacts=scalars("/sim/contacts").astype(int),
+        t=(js.t_ns - js.t_ns[0]) / 1e9, joint_names=list(js.names), q=js.position,
+        qd=js.velocity, effort=js.effort, ee_position=ee.position,
+        ee_orientation=ee.orientation, target_position=tgt.position,
+        target_orientation=tgt.orientation, bottle_position=obj.position,
+        bottle_orientation=obj.orientation, gripper=scalars("/sim/gripper"),
+        contacts=scalars("/sim/contacts").astype(int),
         phase=scalars("/sim/phase").astype(int), q_ref=q_ref, qd_ref=qd_ref, metrics=metrics,
-        timing={}, info=info, link_names=tuple(f"jaco_arm/{c}" for _, c in links),
-        link_position=np.stack([tf[k].position for k in links], axis=1) if links else None,
-        link_orientation=np.stack([tf[k].orientation for k in links], axis=1) if links
-        else None)
+        timing={}, info=info, link_names=link_names, link_position=link_p,
+        link_orientation=link_q)
 
 
 def run(inputs: list[Path], output: Path, params: SimulateParams,

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from imitate.stages.demonstration import Demonstration
+from imitate.stages.evaluate import _generalization as gen
 from imitate.stages.evaluate._items import (
     LIFT_HOLD,
     Reproduction,
@@ -27,6 +28,7 @@ from imitate.stages.evaluate._params import DETAILS, EvaluateParams
 from imitate.stages.evaluate._report import Section, gif_from_jpegs, render_html
 from imitate.stages.evaluate._results import evaluate_results
 from imitate.stages.evaluate._table import THRESHOLDS, Metric, metrics_from
+from imitate.stages.evaluate._table import num as _num
 
 __all__ = [
     "DETAILS",
@@ -62,6 +64,7 @@ def evaluate(
     simulations: Sequence[Simulation] = (),
     generalization: Mapping[str, Mapping[str, float]] | None = None,
     generalization_by_segment: Mapping[str, Mapping[str, Mapping[str, float]]] | None = None,
+    generalization_floor: Mapping[str, Mapping[str, float]] | None = None,
     extra: Sequence[Metric] = (),
     figures: bool = True,
     details: str = "worst",
@@ -77,10 +80,14 @@ def evaluate(
     simulations : sequence of Simulation
         Simulated executions.
     generalization : mapping of method to {"path_error_m": .., "goal_error_m": ..}, optional
-        Leave-one-out errors of LWR (key ``"lwr"``) and the baselines; gives the metric
-        ``generalization.lwr_vs_best_baseline`` = LWR path error / best baseline's (< 1: LWR wins).
+        Leave-one-out errors of the learned methods (``"lwr"``, ``"gpr"``, ``"promp"``) and the
+        baselines; gives ``generalization.lwr_vs_best_baseline`` = LWR path error / best
+        baseline's (< 1: LWR wins) and the best learned method against nearest and the floor
+        (``_generalization``).
     generalization_by_segment : mapping of segment label to such a mapping, optional
         The same per segment (the means above are over segments): a table in the report.
+    generalization_floor : mapping of segment label (and ``"mean"``) to errors, optional
+        The repetition-noise floor of the same errors (``stages.generalize._floor``).
     extra : sequence of Metric
         Metrics other stages computed, reported as they are.
     figures : bool
@@ -119,7 +126,8 @@ def evaluate(
     if rep_rows:
         _reproductions(ev, rep_rows, figures, details == "all")
     if generalization:
-        _generalization(ev, generalization, figures, generalization_by_segment or {})
+        _generalization(ev, generalization, figures, generalization_by_segment or {},
+                        generalization_floor or {})
     sim_rows = []
     for sim in simulations:
         rows = metrics_from(sim.name, "simulation", simulation_metrics(sim))
@@ -134,10 +142,6 @@ def evaluate(
 def _verdict(rows: Sequence[Metric]) -> str:
     judged = [m.passed for m in rows if m.passed is not None]
     return "" if not judged else "pass" if all(judged) else "FAIL"
-
-
-def _num(value: float | None, scale: float = 1.0, digits: int = 2) -> str:
-    return "n/a" if value is None or value != value else f"{value * scale:.{digits}f}"
 
 
 def _reproductions(ev: Evaluation, items: list, figures: bool, every: bool) -> None:
@@ -223,13 +227,19 @@ def headline(metrics: Sequence[Metric]) -> list[tuple[str, str]]:
     if rmse:
         cards.append((f"{float(np.median(rmse)) * 1e3:.2g} mm",
                       f"median reproduction error ({len(rmse)} DMPs)"))
-    lwr = next((m.value for m in metrics if m.item == "lwr"
-                and m.name == "generalization.path_error_m"), None)
-    others = [m.value for m in metrics if m.item != "lwr"
-              and m.name == "generalization.path_error_m"]
-    if lwr is not None and others:
-        cards.append((f"{lwr * 1e3:.1f} mm", f"LOO generalization error, LWR (best baseline "
-                      f"{min(others) * 1e3:.1f} mm)"))
+    gl = {(m.item, m.name): m.value for m in metrics if m.name.startswith("generalization.")}
+    learned = [k for k in gen.LEARNED if (k, "generalization.path_error_m") in gl]
+    if learned and ("nearest", "generalization.path_error_m") in gl:
+        best = min(learned, key=lambda k: gl[(k, "generalization.path_error_m")])
+
+        def pg(item: str) -> str:
+            return (f"{gl[(item, 'generalization.path_error_m')] * 1e3:.1f} / "
+                    f"{gl[(item, 'generalization.goal_error_m')] * 1e3:.1f} mm")
+
+        floor = (f"; floor {pg('floor')}" if ("floor", "generalization.path_error_m") in gl
+                 else "")
+        cards.append((pg(best), f"LOO path / goal error, {best} (nearest {pg('nearest')}"
+                      f"{floor})"))
     held = values("simulation.held_at_end")
     if held:
         cards.append((f"{sum(v == 1.0 for v in held)}/{len(held)}",
@@ -238,38 +248,21 @@ def headline(metrics: Sequence[Metric]) -> list[tuple[str, str]]:
 
 
 def _generalization(ev: Evaluation, table: Mapping[str, Mapping[str, float]], figures: bool,
-                    by_segment: Mapping[str, Mapping[str, Mapping[str, float]]]) -> None:
-    for method, values in table.items():
-        ev.metrics += metrics_from(method, "generalization", dict(values))
-    if "lwr" in table:
-        baselines = [v["path_error_m"] for k, v in table.items() if k != "lwr"]
-        if baselines:
-            ratio = table["lwr"]["path_error_m"] / min(baselines)
-            ev.metrics.append(Metric("lwr", "generalization.lwr_vs_best_baseline", ratio))
-    methods = list(table)
-    sec = Section("Generalization (leave-one-out)",
-                  "Mean position error of each held-out demonstration predicted from its task "
-                  "parameter, along the path and at the goal (mm)"
-                  + (", per segment and (last row) averaged over them." if by_segment else "."))
-    if by_segment:
-        header = ["segment"] + [f"{m} {what}" for m in methods for what in ("path", "goal")]
-
-        def cells(t: Mapping[str, Mapping[str, float]]) -> list[str]:
-            return [_num(t.get(m, {}).get(k), 1e3, 1) for m in methods
-                    for k in ("path_error_m", "goal_error_m")]
-
-        rows = [[label, *cells(t)] for label, t in by_segment.items()]
-        sec.table = (header, [*rows, ["mean", *cells(table)]])
-    if figures or by_segment:
-        ev.sections.append(sec)
+                    by_segment: Mapping[str, Mapping[str, Mapping[str, float]]],
+                    floor: Mapping[str, Mapping[str, float]]) -> None:
+    ev.metrics += gen.metrics(table, floor)
+    sec = gen.section(table, by_segment or {"all": table}, floor)
+    ev.sections.append(sec)
     if figures:
         from imitate.stages.evaluate import _figures as fig  # matplotlib, only to draw
 
-        groups = {key: [table[m].get(key, float("nan")) * 1000 for m in methods]
+        methods = gen.ordered(table) + (["floor"] if "mean" in floor else [])
+        groups = {key: [table[m].get(key, float("nan")) * 1000 if m in table
+                        else floor["mean"][key] * 1000 for m in methods]
                   for key in ("path_error_m", "goal_error_m")}
         sec.images.append(("image/png", fig.bars(
-            "LWR vs baselines", methods,
-            {k.replace("_m", " (mm)"): v for k, v in groups.items()}, "error (mm)")))
+            "leave-one-out error per method, and the noise floor", methods,
+            {k.replace("_error_m", " error (mm)"): v for k, v in groups.items()}, "error (mm)")))
 
 
 def report_html(ev: Evaluation, title: str = "imitate report", subtitle: str = "") -> str:

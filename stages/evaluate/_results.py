@@ -57,7 +57,7 @@ def evaluate_results(results: Mapping[str, Any], params: EvaluateParams | None =
     p = EvaluateParams() if params is None else params
     fitted_from = fitted_from or {}
     demos = {n: r for n, r in results.items() if isinstance(r, Demonstration)}
-    reps, sims, loo, loo_by = [], [], None, None
+    reps, sims, loo, loo_by, floor = [], [], None, None, None
     for name, r in results.items():
         if hasattr(r, "reproduction") or hasattr(r, "queries"):
             rep = reproduction(name, r, demos.get(fitted_from.get(name, "")))
@@ -65,7 +65,9 @@ def evaluate_results(results: Mapping[str, Any], params: EvaluateParams | None =
                 reps.append(rep)
             if getattr(r, "loo", None) and loo is None:
                 loo, loo_by = r.loo, r.loo_by_segment or None
+                floor = getattr(r, "floor", None) or None
         elif hasattr(r, "ee_position"):
             sims.append(simulation(name, r))
     return evaluate(demos=demos, reproductions=reps, simulations=sims, generalization=loo,
-                    generalization_by_segment=loo_by, figures=p.figures, details=p.details)
+                    generalization_by_segment=loo_by, generalization_floor=floor,
+                    figures=p.figures, details=p.details)

@@ -65,3 +65,8 @@ def unit_of(name: str) -> str:
 def metrics_from(item: str, group: str, values: dict[str, float]) -> list[Metric]:
     """``Metric`` rows named ``group.key`` for every value."""
     return [Metric(item, f"{group}.{k}", float(v), unit_of(k)) for k, v in values.items()]
+
+
+def num(value: float | None, scale: float = 1.0, digits: int = 2) -> str:
+    """A table cell: ``value * scale`` with ``digits`` decimals, "n/a" for None or NaN."""
+    return "n/a" if value is None or value != value else f"{value * scale:.{digits}f}"

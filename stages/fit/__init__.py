@@ -17,9 +17,10 @@ position + rotation vector about the mean orientation on one phase;
 :func:`rollout_primitive` rolls one out at a new frequency or amplitude.
 """
 
-from imitate.stages.fit._fit import Primitive, Primitives, fit
+from imitate.stages.fit._fit import fit
 from imitate.stages.fit._params import DOF_GROUPS, GROUP_ORDER, MODELS, FitParams
+from imitate.stages.fit._primitives import PROMP_REFUSED, Primitive, Primitives
 from imitate.stages.fit._rhythmic import mean_orientation, rollout_primitive
 
-__all__ = ["DOF_GROUPS", "GROUP_ORDER", "MODELS", "FitParams", "Primitive", "Primitives", "fit",
-           "mean_orientation", "rollout_primitive"]
+__all__ = ["DOF_GROUPS", "GROUP_ORDER", "MODELS", "PROMP_REFUSED", "FitParams", "Primitive",
+           "Primitives", "fit", "mean_orientation", "rollout_primitive"]

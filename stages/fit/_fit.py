@@ -10,8 +10,7 @@ degrees, joint/aperture RMSE) go into ``Primitives.info`` (the provenance of the
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -20,139 +19,11 @@ from imitate.dmp import DMP, CartesianDMP, OrientationDMP
 from imitate.dmp.rotations import angle_between
 from imitate.stages.demonstration import Demonstration, Segment
 from imitate.stages.errors import InputError
-from imitate.stages.fit._params import DOF_GROUPS, FitParams
-from imitate.stages.fit._rhythmic import RhythmicDMP
+from imitate.stages.fit._family import fit_family
+from imitate.stages.fit._params import DOF_GROUPS, FitParams, fit_kwargs
+from imitate.stages.fit._primitives import Primitive, Primitives, increasing
 from imitate.stages.fit._rhythmic import fit_segment as fit_rhythmic_segment
 from imitate.stages.fit._rhythmic import reproduce as reproduce_rhythmic
-
-#: why a stage that runs discrete primitives refuses rhythmic ones
-RHYTHMIC_REFUSED = ("the primitives are rhythmic (imitate fit --model rhythmic): simulate and "
-                    "generalize take discrete pose primitives; roll a rhythmic one out with "
-                    "RhythmicDMP.rollout")
-
-
-@dataclass
-class Primitive:
-    """One fitted primitive and where it belongs.
-
-    Attributes
-    ----------
-    label : str
-        Segment label (``reach``, ``transport``, ``movement_1``, ...).
-    index : int
-        Position of the segment in execution order.
-    group : str
-        ``pose``, ``position``, ``orientation``, ``aperture`` or ``joints``.
-    dof_names : list of str
-        Names of the position coordinates (``x, y, z``, joint names, ``aperture``).
-    model : DMP, OrientationDMP or CartesianDMP
-    segment_start : float
-        Segment start, s from the recording start.
-    frame_id : str
-        Frame of the demonstration (``capture`` or ``body``).
-    reference : ndarray (4,) or None
-        Rhythmic primitives with DOFs ``rx, ry, rz`` (``--model rhythmic``): the orientation
-        (x, y, z, w) their rotation vector ``r`` is about, ``q = exp(r) reference``.
-    """
-
-    label: str
-    index: int
-    group: str
-    dof_names: list[str]
-    model: Any
-    segment_start: float = 0.0
-    frame_id: str = "capture"
-    reference: np.ndarray | None = None
-
-    @property
-    def rhythmic(self) -> bool:
-        """Whether the model is a rhythmic (periodic) DMP."""
-        return isinstance(self.model, RhythmicDMP)
-
-
-@dataclass
-class Primitives:
-    """The DMPs fitted to one demonstration (what ``imitate fit`` logs, what simulate runs).
-
-    Attributes
-    ----------
-    items : list of Primitive
-        One per segment and DOF group, in execution order (index, then group).
-    reproduction : dict
-        Per group the rollout of every primitive from its demonstrated start, back to back:
-        ``{"pose": {"t": (N,), "position": (N, 3), "orientation": (N, 4)}, "aperture": ...}``
-        (t in s from the recording start).
-    info : dict
-        What was fitted and the reproduction errors per segment (``errors``).
-    frame_id : str
-        The demonstration's frame.
-    start_time_ns : int
-        The recording start (log time of t = 0).
-    joint_names : list of str
-        Names of the joints of a ``joints`` group.
-    params : FitParams or None
-        How they were fitted (None when unknown).
-    """
-
-    items: list[Primitive]
-    reproduction: dict[str, dict[str, np.ndarray]] = field(default_factory=dict)
-    info: dict[str, Any] = field(default_factory=dict)
-    frame_id: str = "capture"
-    start_time_ns: int = 0
-    joint_names: list[str] = field(default_factory=list)
-    params: FitParams | None = None
-
-    def __iter__(self) -> Iterator[Primitive]:
-        return iter(self.items)
-
-    def __len__(self) -> int:
-        return len(self.items)
-
-    @property
-    def labels(self) -> list[str]:
-        """Segment labels in execution order (each once)."""
-        return list(dict.fromkeys(p.label for p in self.items))
-
-    def pose(self) -> dict[str, Any]:
-        """The Cartesian (pose) models by segment label, in execution order (for simulate).
-
-        A label that names several segments (label files repeat ``*_part`` sub-segments) means
-        its first one, as everywhere else.
-
-        Raises
-        ------
-        InputError
-            Rhythmic primitives only (``imitate fit --model rhythmic``): simulate and
-            generalize run discrete pose primitives.
-        """
-        out: dict[str, Any] = {}
-        for p in self.items:
-            if isinstance(p.model, CartesianDMP):
-                out.setdefault(p.label, p.model)
-        if not out and self.rhythmic:
-            raise InputError(None, RHYTHMIC_REFUSED)
-        return out
-
-    @property
-    def rhythmic(self) -> bool:
-        """Whether any primitive is rhythmic (``imitate fit --model rhythmic``)."""
-        return any(p.rhythmic for p in self.items)
-
-    def find(self, label: str, groups: Sequence[str] = ("pose", "position")) -> Primitive | None:
-        """The primitive of segment ``label`` in the first of ``groups`` it has (None if none)."""
-        for group in groups:
-            for p in self.items:
-                if p.label == label and p.group == group:
-                    return p
-        return None
-
-    def get(self, label: str, group: str) -> Primitive:
-        """The primitive of segment ``label`` and DOF group ``group`` (KeyError if none)."""
-        p = self.find(label, (group,))
-        if p is not None:
-            return p
-        raise KeyError(f"no {group} primitive for segment {label!r} "
-                       f"(have: {', '.join(f'{p.label}/{p.group}' for p in self.items)})")
 
 
 def _groups_to_fit(demo: Demonstration, asked: tuple[str, ...]) -> list[str]:
@@ -170,18 +41,6 @@ def _groups_to_fit(demo: Demonstration, asked: tuple[str, ...]) -> list[str]:
     return [g for g in DOF_GROUPS if g in asked]
 
 
-def _kwargs(p: FitParams) -> dict[str, Any]:
-    return {
-        "n_basis": p.n_basis,
-        "formulation": p.formulation,
-        "alpha_y": p.alpha_y,
-        "alpha_x": p.alpha_x,
-        "width_rule": p.widths,
-        "overlap": p.overlap,
-        "regularization": p.regularization,
-    }
-
-
 def _segments(demo: Demonstration, wanted: list[str]) -> list[Segment]:
     segs = list(demo.segments) or [Segment("movement", float(demo.t[0]), float(demo.t[-1]))]
     if not wanted:
@@ -194,13 +53,16 @@ def _segments(demo: Demonstration, wanted: list[str]) -> list[Segment]:
     return [s for s in segs if s.label in wanted]
 
 
-def fit(demo: Demonstration, params: FitParams | None = None) -> Primitives:
+def fit(demo: Demonstration | Sequence[Demonstration], params: FitParams | None = None
+        ) -> Primitives:
     """Fit DMPs to every selected segment and DOF group of ``demo``.
 
     Parameters
     ----------
-    demo : Demonstration
-        Ingest's or mirror's output.
+    demo : Demonstration or sequence of Demonstration
+        Ingest's or mirror's output. Several (>= 2) demonstrations of one task give one
+        primitive per segment and group learned from all of them (``stages.fit._many``:
+        the family's mean primitive, discrete models only).
     params : FitParams, optional
         Default ``FitParams()``.
 
@@ -215,8 +77,13 @@ def fit(demo: Demonstration, params: FitParams | None = None) -> Primitives:
         A segment or DOF group that is not there, a segment too short to fit (a ValueError).
     """
     p = FitParams() if params is None else params
+    if not isinstance(demo, Demonstration):
+        return fit_family(list(demo), p)
+    if p.model == "promp":
+        raise InputError(demo.source or None, "--model promp learns from several "
+                         "demonstrations: give >= 2")
     groups = _groups_to_fit(demo, p.dofs)
-    kw = _kwargs(p)
+    kw = fit_kwargs(p)
     prims: list[Primitive] = []
     rollout: dict[str, dict[str, list[np.ndarray]]] = {}
     errors: dict[str, dict[str, float]] = {}
@@ -243,7 +110,7 @@ def fit(demo: Demonstration, params: FitParams | None = None) -> Primitives:
         errors[seg.label] = err
     out = {g: {k: np.concatenate(v) for k, v in r.items()} for g, r in rollout.items()}
     for g, r in out.items():
-        keep = _increasing(r["t"])
+        keep = increasing(r["t"])
         out[g] = {k: v[keep] for k, v in r.items()}
     info = {"groups": [pr.group for pr in prims if pr.index == prims[0].index] if prims else [],
             "segments": [s.label for s in segments], "errors": errors}
@@ -318,15 +185,3 @@ def _pose_errors(t, tt, P, Q, part, err) -> None:
     err["orientation_rms_deg"] = float(np.sqrt(np.mean(a**2)))
     err["orientation_goal_error_deg"] = float(np.degrees(angle_between(Q[-1],
                                                                        part.orientation[-1])))
-
-
-def _increasing(t: np.ndarray) -> np.ndarray:
-    """Mask keeping strictly increasing times (drops a segment's first sample at a junction)."""
-    keep = np.ones(t.size, bool)
-    last = -np.inf
-    for i, v in enumerate(t):
-        if v <= last + 1e-9:
-            keep[i] = False
-        else:
-            last = v
-    return keep

@@ -21,7 +21,7 @@ _ORIENTATION = _defaults(OrientationDMP)
 #: the groups of degrees of freedom a demonstration can have, in fitting order
 DOF_GROUPS = ("position", "orientation", "aperture", "joints")
 #: the kinds of model a fit makes (``FitParams.model``)
-MODELS = ("discrete", "rhythmic")
+MODELS = ("discrete", "rhythmic", "promp")
 #: the primitives' groups, in the order a fit lists them per segment (pose = position +
 #: orientation on one phase)
 GROUP_ORDER = ("pose", "position", "orientation", "aperture", "joints")
@@ -61,10 +61,13 @@ class FitParams(StageParams):
     dofs: tuple[str, ...] = param((), "Degree-of-freedom groups to fit (default: all "
                                   "present).", choices=DOF_GROUPS,
                                   metavar="position,orientation,aperture,joints")
-    model: str = param("discrete", "discrete: point-to-point DMPs; rhythmic: periodic DMPs "
-                       "(Ijspeert et al. 2013, von Mises basis) of a periodic motion, one per "
-                       "segment and DOF group (pose: position and orientation as a rotation "
-                       "vector about the mean orientation, on one phase).", choices=MODELS)
+    model: str = param("discrete", "discrete: point-to-point DMPs (of several demonstrations: "
+                       "one DMP learned from all); rhythmic: periodic DMPs (Ijspeert et al. "
+                       "2013, von Mises basis) of a periodic motion, one per segment and DOF "
+                       "group (pose: position and orientation as a rotation vector about the "
+                       "mean orientation, on one phase); promp: a ProMP (Paraschos et al. 2013) "
+                       "per segment and DOF group from several demonstrations.",
+                       choices=MODELS)
     period: float | None = param(None, "Period of a rhythmic fit (default: estimated from "
                                  "each segment by autocorrelation, which needs >= 1.5 periods).",
                                  unit="s", gt=0.0, le=3600.0)
@@ -73,3 +76,16 @@ class FitParams(StageParams):
         """A period only makes sense for a rhythmic fit."""
         if self.period is not None and self.model != "rhythmic":
             raise ParamError("period", "applies to --model rhythmic only")
+
+
+def fit_kwargs(p: FitParams) -> dict[str, Any]:
+    """The model constructor arguments the parameters set (one definition each)."""
+    return {
+        "n_basis": p.n_basis,
+        "formulation": p.formulation,
+        "alpha_y": p.alpha_y,
+        "alpha_x": p.alpha_x,
+        "width_rule": p.widths,
+        "overlap": p.overlap,
+        "regularization": p.regularization,
+    }

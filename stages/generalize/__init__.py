@@ -6,11 +6,13 @@ the grasp location, the start pose, or values from the config) and its fitted DM
 locally weighted regression (:class:`imitate.dmp.LWR`) maps a new task parameter to new DMP
 parameters (``_model.Generalizer``), which are rolled out from the query's own start.
 :func:`generalize` (``_generalize``) runs it over a whole library and its queries.
-``_methods`` holds LWR and the baselines (nearest demonstration / mean weights with goal
-change, global linear regression); ``_evaluate`` the leave-one-out evaluation on real libraries.
+``_methods`` holds LWR, GPR (``_gpr``) and the baselines (nearest demonstration / mean weights
+with goal change, global linear regression), ``_promp_method`` the ProMP conditioned on the task
+parameter; ``_evaluate`` the leave-one-out evaluation on real libraries and ``_floor`` the
+repetition-noise floor it is read against.
 """
 
-from imitate.stages.generalize._evaluate import Demo, compare, leave_one_out, table
+from imitate.stages.generalize._evaluate import Demo, compare, leave_one_out, noise_floor, table
 from imitate.stages.generalize._generalize import Generalized, SegmentModel, generalize
 from imitate.stages.generalize._methods import METHODS, Predictor
 from imitate.stages.generalize._model import (
@@ -40,6 +42,7 @@ __all__ = [
     "generalize",
     "leave_one_out",
     "nest_dict",
+    "noise_floor",
     "roles_for",
     "table",
     "task_matrix",

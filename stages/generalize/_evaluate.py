@@ -11,6 +11,9 @@ DMP from x_k, roll it out from demonstration k's own start, and compare with wha
 * goal error: || p_pred(1) - p_demo(1) ||, the end of the rollout against the demonstration's
   last position;
 * duration error: | T_pred - T_demo |.
+
+:func:`noise_floor` estimates, on the same errors, what no method can go below: the
+demonstrator's repetition noise (Gamma test, :mod:`stages.generalize._floor`).
 """
 
 from __future__ import annotations
@@ -21,8 +24,9 @@ from typing import Any
 
 import numpy as np
 
+from imitate.stages.generalize._floor import gamma_floor, transported
 from imitate.stages.generalize._methods import METHODS
-from imitate.stages.generalize._model import Generalizer
+from imitate.stages.generalize._model import Generalizer, default_relative_goal
 from imitate.stages.generalize._rollout import rollout
 
 Rollout = Callable[[dict[str, Any], dict[str, Any]], tuple[np.ndarray, np.ndarray]]
@@ -81,6 +85,35 @@ def leave_one_out(demos: list[Demo], methods: tuple[str, ...] = METHODS,
             errs[k] = compare(tp, Pp, demos[k].t, demos[k].position)
         out[m] = errs
     return out
+
+
+def noise_floor(demos: list[Demo], task_slice: slice | None = None,
+                groups: list[list[int]] | None = None, relative_goal: bool | None = None,
+                dt: float = 0.01,
+                rollout: Callable[[dict[str, Any], float], tuple[np.ndarray, np.ndarray]]
+                = rollout_positions) -> dict[str, float]:
+    """The repetition-noise floor of the path and goal error (``_floor``), in m.
+
+    Predicting demonstration i by a neighbour j means j's DMP started at i's start, its goal
+    moved by the task position change when the goal moves with the task (as ``nearest`` does),
+    scored by :func:`compare` against demonstration i.
+    """
+    from imitate.dmp import isotropic_metric
+
+    X = np.array([d.task for d in demos], float)
+    rel = (default_relative_goal(demos[0].params) if relative_goal is None else relative_goal)
+    rel = rel and task_slice is not None
+    inv = np.sqrt(np.diag(isotropic_metric(X, groups if groups is not None
+                                             else [[j] for j in range(X.shape[1])])))
+
+    def error(i: int, j: int) -> np.ndarray:
+        dx = (X[i] - X[j])[task_slice] if rel else None
+        p = transported(demos[j].params, dx, demos[i].start, rel)
+        tp, Pp = rollout(p, dt)
+        return np.array(compare(tp, Pp, demos[i].t, demos[i].position)[:2])
+
+    f = gamma_floor(X, inv, error)
+    return {"path_error_m": float(f[0]), "goal_error_m": float(f[1])}
 
 
 def table(results: dict[str, np.ndarray], unit: float = 1000.0, label: str = "mm") -> str:

@@ -22,7 +22,7 @@ import numpy as np
 from imitate.stages.demonstration import Demonstration
 from imitate.stages.errors import InputError
 from imitate.stages.fit import GROUP_ORDER, Primitive, Primitives
-from imitate.stages.generalize._evaluate import Demo, leave_one_out
+from imitate.stages.generalize._evaluate import Demo, leave_one_out, noise_floor
 from imitate.stages.generalize._model import Generalizer
 from imitate.stages.generalize._params import GeneralizeParams
 from imitate.stages.generalize._query import queries, run_query
@@ -60,6 +60,9 @@ class Generalized:
         The generalized segments, in execution order.
     loo, loo_by_segment : dict
         Leave-one-out errors per method (mean over segments, and per segment), when computed.
+    floor : dict
+        The repetition-noise floor of the path and goal error per segment, and ``"mean"``
+        over them (``_floor``: what no method can go below), when the errors were computed.
     info : dict
         Bandwidths and regularization per segment, counts.
     params : GeneralizeParams or None
@@ -75,6 +78,7 @@ class Generalized:
     info: dict[str, Any] = field(default_factory=dict)
     params: GeneralizeParams | None = None
     sources: list[str] = field(default_factory=list)
+    floor: dict[str, dict[str, float]] = field(default_factory=dict)
 
     def pose(self) -> dict[str, Any]:
         """The first query's pose models by segment label (what simulate runs)."""
@@ -157,18 +161,37 @@ def generalize(library: Sequence[Primitives], params: GeneralizeParams | None = 
     if query_demo is not None and p.task_values and not p.queries:
         raise InputError(p.query_from or None, "task_values come from the config: a recording "
                          "cannot give the task parameter of a query (use --query)")
-    models, loo_all = _models(library, demos, names, labels, p)
-    qs = [run_query(labels, models, xs, start, t0, p.dt)
-          for xs, start, t0 in queries(p, query_demo, labels, models)]
+    models, loo_all, floors = _models(library, demos, names, labels, p)
+    qlist = queries(p, query_demo, labels, models)
+    qs = [run_query(labels, models, xs, start, t0, p.dt) for xs, start, t0 in qlist]
     info: dict[str, Any] = {"segments": labels, "n_demos": len(library), "queries": len(qs)}
+    spread = [_spread(models, labels, xs) for xs, _, _ in qlist]
+    if any(spread):
+        info["predictive_std"] = spread
     for (label, group), m in models.items():
         lw = getattr(m.generalizer.predictor_, "lwr_", None)
         if lw is not None and group in ("pose", "position"):
             h = lw.bandwidth_  # JSON has no inf: "inf" = global linear
             info[f"bandwidth.{label}"] = h if np.isfinite(h) else "inf"
             info[f"regularization.{label}"] = lw.regularization_
+    if floors:
+        floors["mean"] = {k: float(np.mean([f[k] for f in floors.values()]))
+                          for k in ("path_error_m", "goal_error_m")}
     return Generalized(qs, models, labels, _mean_loo(loo_all) if loo_all else {}, loo_all,
-                       info, p, [str(n) for n in names])
+                       info, p, [str(n) for n in names], floors)
+
+
+def _spread(models: dict[tuple[str, str], SegmentModel], labels: list[str],
+            xs: dict[str, np.ndarray]) -> dict[str, dict[str, float]]:
+    """The predictive spread of one query per segment (gpr, promp): the goal position's
+    standard deviation (m, the norm over x, y, z) and the duration's (s)."""
+    out = {}
+    for label in labels:
+        m = models.get((label, "pose")) or models.get((label, "position"))
+        sd = None if m is None else m.generalizer.predictive_std(xs[label])
+        if sd:
+            out[label] = sd
+    return out
 
 
 def _labels(library: Sequence[Primitives], names: list[str], wanted: list[str]) -> list[str]:
@@ -232,13 +255,15 @@ def _task_matrix(library: Sequence[Primitives], demos: list, names: list[str], l
 
 
 def _models(library: Sequence[Primitives], demos: list, names: list[str], labels: list[str],
-            p: GeneralizeParams) -> tuple[dict[tuple[str, str], SegmentModel], dict]:
-    """A fitted :class:`Generalizer` per (segment, group); the leave-one-out errors."""
+            p: GeneralizeParams) -> tuple[dict[tuple[str, str], SegmentModel], dict, dict]:
+    """A fitted :class:`Generalizer` per (segment, group); the leave-one-out errors and the
+    noise floor per segment."""
     tslice = None if p.task_values else task_position_slice(p.task)
     groups = None if p.task_values else task_groups(p.task)
     g_args = {"task_slice": tslice, "criterion": p.criterion, "groups": groups}
     models: dict[tuple[str, str], SegmentModel] = {}
     loo_all: dict[str, dict] = {}
+    floors: dict[str, dict[str, float]] = {}
     for label in labels:
         X = _task_matrix(library, demos, names, label, p)
         for group in _groups(library, label):
@@ -251,8 +276,8 @@ def _models(library: Sequence[Primitives], demos: list, names: list[str], labels
                 raise InputError(None, f"segment {label!r} ({group}): {exc}") from None
             models[(label, group)] = SegmentModel(g, prims, X, lib)
             if p.loo and len(lib) >= 3 and group in ("pose", "position"):
-                loo_all[label] = _loo(g_args, X, lib, p.dt, relative)
-    return models, loo_all
+                loo_all[label], floors[label] = _loo(g_args, X, lib, p.dt, relative)
+    return models, loo_all, floors
 
 
 def _start(prim_params: dict[str, Any]) -> dict[str, Any]:
@@ -263,14 +288,18 @@ def _start(prim_params: dict[str, Any]) -> dict[str, Any]:
 
 
 def _loo(g_args: dict[str, Any], X: np.ndarray, params: list[dict], dt: float,
-         relative_goal: bool | None = None) -> dict:
+         relative_goal: bool | None = None) -> tuple[dict, dict[str, float]]:
+    """Leave-one-out errors of every method, and the noise floor, against each demonstration's
+    own DMP reproduction."""
     demos = []
     for x, q in zip(X, params, strict=True):
         t, P, _ = rollout(q, dt)
         demos.append(Demo(task=x, params=q, start=_start(q), t=t, position=P))
     r = leave_one_out(demos, dt=dt, relative_goal=relative_goal, **g_args)
-    return {m: {"path_error_m": float(e[:, 0].mean()), "goal_error_m": float(e[:, 1].mean()),
-                "duration_error_s": float(e[:, 2].mean())} for m, e in r.items()}
+    floor = noise_floor(demos, task_slice=g_args["task_slice"], groups=g_args["groups"],
+                        relative_goal=relative_goal, dt=dt)
+    return ({m: {"path_error_m": float(e[:, 0].mean()), "goal_error_m": float(e[:, 1].mean()),
+                 "duration_error_s": float(e[:, 2].mean())} for m, e in r.items()}, floor)
 
 
 def _mean_loo(loo_all: dict[str, dict]) -> dict[str, dict[str, float]]:

@@ -24,6 +24,7 @@ import numpy as np
 
 from imitate.stages.generalize._library import Layout, flatten, unflatten
 from imitate.stages.generalize._methods import Predictor
+from imitate.stages.generalize._promp_method import ProMPConditioner
 from imitate.stages.generalize._rollout import trajectory_metric
 
 SEP = "/"
@@ -80,6 +81,13 @@ def roles_for(params: dict[str, Any]) -> Roles:
                  quaternions=quats)
 
 
+def default_relative_goal(params: dict[str, Any]) -> bool:
+    """Whether the 3-D goal moves with the task by default: a Cartesian DMP or a 3-D position
+    DMP (not joints, not the aperture)."""
+    kind = params.get("kind")
+    return kind == "cartesian" or (kind == "position" and params.get("n_dims") == 3)
+
+
 def _looks_quaternion(key: str, value: Any) -> bool:
     last = key.split(SEP)[-1]
     return np.shape(value) == (4,) and any(s in last for s in ("q", "orientation", "quat"))
@@ -91,7 +99,9 @@ class Generalizer:
 
     Parameters
     ----------
-    method : {"lwr", "nearest", "mean", "linear"}
+    method : {"lwr", "gpr", "promp", "nearest", "mean", "linear"}
+        ``promp`` conditions a ProMP of the library's trajectories on the task parameter
+        (``_promp_method``); the others predict the DMP parameters (``_methods``).
     task_slice : slice or None
         Columns of the task parameter that are a position the goal moves with.
     regularization : float or sequence, optional
@@ -137,8 +147,7 @@ class Generalizer:
         tp = X[:, self.task_slice] if self.task_slice is not None else None
         rel = self.relative_goal
         if rel is None:
-            kind = params[0].get("kind")
-            rel = kind == "cartesian" or (kind == "position" and params[0].get("n_dims") == 3)
+            rel = default_relative_goal(params[0])
         goal = roles.goal_position if tp is not None and rel else None
         P, layout = flatten(trimmed, quaternion_keys=roles.quaternions, goal_key=goal,
                             task_positions=tp)
@@ -153,7 +162,11 @@ class Generalizer:
                 metric = self._metric(P, tp)
             elif self.criterion in ("entries", "entries_equal"):
                 metric = self._entry_metric(P, self.criterion == "entries_equal")
-        self.predictor_ = Predictor(self.method, groups=self.groups, **kw).fit(
+        if self.method == "promp":
+            self.predictor_ = ProMPConditioner(groups=self.groups).fit(X, params)
+            return self
+        blocks = [slice(a, b) for _, _, a, b, _ in layout.entries]
+        self.predictor_ = Predictor(self.method, groups=self.groups, blocks=blocks, **kw).fit(
             X, P, output_metric=metric)
         return self
 
@@ -202,6 +215,16 @@ class Generalizer:
         lp = lw.get_params() if lw is not None else None
         nan = float("nan")
         X, P = self.X_, pr.P_
+        if self.method == "promp":  # the ProMP's trajectory weights and ln T are regressed
+            return {
+                "task_parameters": X, "values": P, "method": self.method,
+                "criterion": "weights", "predicted": ["promp_weights", "log_duration"],
+                "predicted_columns": [P.shape[1] - 1, 1], "goal_relative_to_task": "",
+                "metric": pr.metric_, "base_metric": pr.metric_, "bandwidth": nan,
+                "regularization": pr.noise_, "penalty": np.array([nan]),
+                "loo_error": pr.loo_error_, "input_scale": X.std(axis=0),
+                "output_scale": P.std(axis=0),
+            }
         return {
             "task_parameters": X, "values": P, "method": self.method,
             "criterion": self.criterion,
@@ -216,6 +239,26 @@ class Generalizer:
             "loo_error": float(lp["loo_error"]) if lp else nan,
             "input_scale": X.std(axis=0), "output_scale": P.std(axis=0),
         }
+
+    def predictive_std(self, xq: np.ndarray) -> dict[str, float] | None:
+        """How uncertain the prediction at ``xq`` is (``gpr``, ``promp``; None for the others):
+        ``goal_m``, the norm of the goal position's standard deviations (m), and
+        ``duration_s``, the duration's (s)."""
+        xq = np.asarray(xq, float).reshape(-1)
+        if self.method == "promp":
+            return self.predictor_.predictive_std(xq)
+        sd = self.predictor_.predict_std(xq)
+        if sd is None:
+            return None
+        out = {"goal_m": 0.0, "duration_s": 0.0}
+        goal = self.layout_.columns(self.roles_.goal_position) if self.roles_.goal_position \
+            else None
+        if goal is not None:
+            out["goal_m"] = float(np.linalg.norm(sd[0, goal]))
+        dur = self.layout_.columns("duration")
+        if dur is not None:
+            out["duration_s"] = float(sd[0, dur][0])
+        return out
 
     def predict_row(self, Xq: np.ndarray) -> np.ndarray:
         """Predicted rows of P, (m, p)."""
@@ -233,6 +276,12 @@ class Generalizer:
             e.g. ``{"y0": p0}``; default the first demonstration's.
         """
         xq = np.asarray(xq, float).reshape(-1)
+        if self.method == "promp":
+            out = flat_dict(self.predictor_.predict(xq))
+            for k in self._start_keys():
+                v = self.reference_[k] if start is None or k not in start else start[k]
+                out[k] = np.array(v, dtype=float, copy=True)
+            return nest_dict(out)
         row = self.predict_row(xq)[0]
         tp = xq[self.task_slice] if self.task_slice is not None else None
         out = unflatten(row, self.layout_, task_position=tp)

@@ -37,13 +37,15 @@ class GeneralizeParams(StageParams):
     task_values: tuple[tuple[float, ...], ...] = param(
         (), "One task parameter per fit log (from a config), instead of --task.", cli=False,
         ge=-1e3, le=1e3)
-    method: str = param("lwr", "lwr, or a baseline: nearest demonstration, mean, global linear.",
-                        choices=METHODS)
+    method: str = param("lwr", "lwr: locally weighted regression (the seed's); gpr: Gaussian "
+                        "process regression; promp: a ProMP of the library conditioned on the "
+                        "task parameter; or a baseline: nearest demonstration, mean, global "
+                        "linear.", choices=METHODS)
     criterion: str = param("parameters", "Leave-one-out criterion of the LWR bandwidth.",
                            choices=CRITERIA)
     dt: float = param(0.01, "Sample interval of the rollouts.", unit="s", gt=0.0, le=1.0)
-    loo: bool = param(True, "Leave-one-out errors of LWR and the baselines into the "
-                      "provenance.")
+    loo: bool = param(True, "Leave-one-out errors of every method and the repetition-noise "
+                      "floor into the provenance.")
 
     def check(self) -> None:
         """The task kinds parse; absolute goals need a task position; ``absolute_goal`` is a

@@ -6,7 +6,9 @@ The hand pose comes from one of
   ``geometry_msgs/PoseWithCovarianceStamped`` or ``nav_msgs/Odometry`` (``body`` = topic name),
 - a frame in ``tf2_msgs/TFMessage`` topics (``/tf``, ``/tf_static``): ``body`` = the transform's
   ``child_frame_id``; the pose is the transform from its parent frame as recorded, or, with
-  ``frame``, the composed chain from any ancestor frame (:mod:`stages.ingest._tf`).
+  ``frame``, the composed chain from any ancestor frame (:mod:`stages.ingest._tf`); a frame fixed
+  to its parent (``/tf_static``, a tool or grip site on a link) is composed up to the root of
+  its tree, where it moves.
 
 Sample times are the message header stamps (the log time where a stamp is zero), sorted; ``t``
 counts from the first stamp and ``start_time_ns`` is that stamp. ROS lengths are metres and
@@ -173,6 +175,8 @@ def _collect(
     edges = _tf_edges(reader, tf_topics, shown)
     if child not in edges:
         raise InputError(shown, f"no topic or tf frame {body!r}; {_available(reader, topics)}")
+    if frame is None and edges[child].static:
+        frame = _tf.root(edges, child, shown)  # a fixed link moves with what it hangs on
     if frame is None or frame.lstrip("/") == edges[child].parent:
         edge = edges[child]
         samples = [(s, s, v) for s, v in zip(edge.stamps, edge.values, strict=True)]

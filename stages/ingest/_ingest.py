@@ -37,7 +37,7 @@ from typing import Any
 import numpy as np
 
 from imitate.dmp.rotations import quat_continuous, quat_from_matrix
-from imitate.stages.demonstration import Demonstration
+from imitate.stages.demonstration import LOG_EPOCH_NS, Demonstration
 from imitate.stages.errors import InputError
 from imitate.stages.ingest import _cluster, _segment, _trim
 from imitate.stages.ingest._params import SEGMENT_KEYWORDS, IngestParams
@@ -93,7 +93,8 @@ def clean(recording: MarkerRecording | PoseRecording, params: IngestParams) -> D
         orientation=cut(orientation),
         frame_id="capture",
         child_frame_id="hand",
-        start_time_ns=int(recording.start_time_ns),
+        # a recording without a clock of its own (start 0) starts at the fixed log epoch
+        start_time_ns=int(recording.start_time_ns) or LOG_EPOCH_NS,
         joint_names=list(ch.joint_names),
         joints=cut(ch.joints),
         aperture=cut(ch.aperture),

@@ -58,6 +58,18 @@ def chain(edges: dict[str, TfEdge], child: str, root: str, path: str) -> list[st
                              "few tens deep)")
 
 
+def root(edges: dict[str, TfEdge], child: str, path: str) -> str:
+    """The root of the tree ``child`` hangs in (the first ancestor that is nobody's child)."""
+    frame, seen = child, {child}
+    while frame in edges:
+        frame = edges[frame].parent
+        if frame in seen:
+            loop = name_some([*seen, frame], sep=" -> ")
+            raise InputError(path, f"tf frames form a loop: {loop}")
+        seen.add(frame)
+    return frame
+
+
 def _sample(edge: TfEdge, t: np.ndarray) -> tuple[np.ndarray, Rotation, np.ndarray]:
     """Translation (N, 3), rotation and a validity mask of ``edge`` at times ``t`` (ns)."""
     v = np.asarray(edge.values, dtype=float)

@@ -152,8 +152,39 @@ def test_generalization_table_per_segment_and_mean() -> None:
     ev = evaluate(generalization=mean, generalization_by_segment=seg, figures=False)
     (sec,) = [s for s in ev.sections if s.title.startswith("Generalization")]
     header, rows = sec.table
-    assert header == ["segment", "lwr path", "lwr goal", "nearest path", "nearest goal"]
-    assert rows == [["reach", "6.0", "0.3", "8.0", "0.4"], ["lift", "26.0", "22.0", "27.0", "18.0"],
-                    ["mean", "16.0", "11.2", "17.5", "9.2"]]
+    assert header == ["method", "reach path", "reach goal", "lift path", "lift goal", "mean path",
+                      "mean goal", "path / nearest", "goal / nearest"]
+    assert rows == [["lwr", "6.0", "0.3", "26.0", "22.0", "16.0", "11.2", "0.91", "1.21"],
+                    ["nearest", "8.0", "0.4", "27.0", "18.0", "17.5", "9.2", "1.00", "1.00"]]
     ratio = [m.value for m in ev.metrics if m.name == "generalization.lwr_vs_best_baseline"]
     assert ratio == [pytest.approx(0.016 / 0.0175)]
+    # the headline is honest on both: path and goal, next to nearest
+    best = {m.name: m.value for m in ev.metrics if m.item == "lwr"}
+    assert best["generalization.best_vs_nearest_path"] == pytest.approx(0.016 / 0.0175)
+    assert best["generalization.best_vs_nearest_goal"] == pytest.approx(0.01115 / 0.0092)
+
+
+def test_generalization_floor_row_and_learned_methods() -> None:
+    """Every learned method and baseline is a row, the noise floor the last; the best learned
+    method (by path error) is compared with nearest and with the floor."""
+    table = {"lwr": {"path_error_m": 0.010, "goal_error_m": 0.004},
+             "gpr": {"path_error_m": 0.008, "goal_error_m": 0.005},
+             "promp": {"path_error_m": 0.012, "goal_error_m": 0.003},
+             "nearest": {"path_error_m": 0.011, "goal_error_m": 0.006},
+             "mean": {"path_error_m": 0.020, "goal_error_m": 0.010}}
+    floor = {"reach": {"path_error_m": 0.004, "goal_error_m": 0.002},
+             "mean": {"path_error_m": 0.004, "goal_error_m": 0.002}}
+    ev = evaluate(generalization=table, generalization_by_segment={"reach": table},
+                  generalization_floor=floor, figures=False)
+    (sec,) = [s for s in ev.sections if s.title.startswith("Generalization")]
+    _, rows = sec.table
+    assert [r[0] for r in rows] == ["lwr", "gpr", "promp", "nearest", "mean", "noise floor"]
+    assert rows[-1][1:5] == ["4.0", "2.0", "4.0", "2.0"]
+    m = {(x.item, x.name): x.value for x in ev.metrics}
+    assert m[("gpr", "generalization.best_vs_nearest_path")] == pytest.approx(0.008 / 0.011)
+    assert m[("gpr", "generalization.best_vs_nearest_goal")] == pytest.approx(0.005 / 0.006)
+    assert m[("gpr", "generalization.best_vs_floor_path")] == pytest.approx(2.0)
+    assert m[("floor", "generalization.path_error_m")] == pytest.approx(0.004)
+    # LWR against the baselines only (gpr and promp are not baselines)
+    assert m[("lwr", "generalization.lwr_vs_best_baseline")] == pytest.approx(0.010 / 0.011)
+    assert "gpr" in sec.text and "floor 4.0 / 2.0 mm" in sec.text

@@ -85,3 +85,27 @@ def test_grasp_location_goal(results):
     predicted to well under the 2 mm of issue 4's reproduction goal."""
     for arm in ("R", "L", "both"):
         assert results[f"ue_adl_{arm}"]["lwr"][:, 1].max() < 0.002
+
+
+def test_every_method_predicts_every_held_out_demonstration(results):
+    """LWR, GPR, ProMP conditioning and the baselines all give a finite prediction of every
+    held-out demonstration of every library (the report's table has no n/a)."""
+    for name, r in results.items():
+        assert set(r) == {"lwr", "gpr", "promp", "nearest", "mean", "linear"}, name
+        for m, e in r.items():
+            assert np.all(np.isfinite(e)), (name, m)
+
+
+def test_noise_floor(libraries):
+    """The goal of a reach whose task parameter is its own end (ue_adl, grasp location) moves
+    exactly with the task: its floor is 0. The box tasks of vmci have a positive floor (a
+    person never repeats a movement exactly)."""
+    from imitate.stages.generalize import noise_floor
+
+    for name, (_, lib) in libraries.items():
+        f = noise_floor(lib, task_slice=slice(0, 3), groups=[[0, 1, 2]])
+        assert f["path_error_m"] > 0, name
+        if name.startswith("ue_adl"):
+            assert f["goal_error_m"] < 1e-6, name
+        else:
+            assert f["goal_error_m"] > 0.005, name

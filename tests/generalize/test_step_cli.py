@@ -60,7 +60,11 @@ def test_topics_and_summary(generalized):
         by.setdefault(m.msg.name, []).append(m.msg.duration)
     assert all(len(set(v)) == 1 for v in by.values()) and len(by) == 2
     loo = r.provenance.info["loo"]
-    assert set(loo) == {"lwr", "nearest", "mean", "linear"}
+    assert set(loo) == {"lwr", "gpr", "promp", "nearest", "mean", "linear"}
+    floor = r.provenance.info["loo_floor"]
+    assert set(floor) == {"approach_forward", "move_obj_table", "mean"}
+    assert all(v["path_error_m"] >= 0 and v["goal_error_m"] >= 0 for v in floor.values())
+    assert "noise floor" in line and "gpr" in line
 
 
 def test_lwr_model_message_is_lossless(generalized, logs):

@@ -305,8 +305,12 @@ def test_tf_chain_composed(tmp_path):
         np.testing.assert_allclose(rec.position[k], T[:3, 3], atol=1e-9)
         R = Rotation.from_quat(rec.orientation[k]).as_matrix()
         np.testing.assert_allclose(R, T[:3, :3], atol=1e-9)
-    direct = read_bag(path, body="tool")  # its own parent: the static transform
-    np.testing.assert_allclose(direct.position[0], tool_p)
+    # a frame fixed to its parent (/tf_static: a tool on the hand) moves with what it hangs
+    # on: without --frame it is composed up to the root of its tree, here the world
+    direct = read_bag(path, body="tool")
+    assert direct.info["tf_chain"] == ["tool", "hand", "base"]
+    np.testing.assert_array_equal(direct.position, rec.position)
+    np.testing.assert_array_equal(direct.orientation, rec.orientation)
     with pytest.raises(InputError, match="not above"):
         read_bag(path, body="base", frame="hand")
     with pytest.raises(InputError, match="tf frames"):

@@ -142,7 +142,8 @@ def test_the_log_shows_the_obstacle_as_a_sphere_marker(case, tmp_path):
     spheres = [m for m in msg.markers if m.ns == "obstacle"]
     assert len(spheres) == 1 and spheres[0].type == 2  # visualization_msgs SPHERE
     s = spheres[0]
-    assert s.header.frame_id == "robot_base"
+    assert s.header.frame_id == "world"  # a world geom of the model (world = robot_base)
+    assert s.frame_locked
     np.testing.assert_allclose([s.pose.position.x, s.pose.position.y, s.pose.position.z],
                                centre, atol=1e-12)
     assert s.scale.x == pytest.approx(2 * RADIUS)

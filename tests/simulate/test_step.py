@@ -10,6 +10,7 @@ import pytest
 from imitate.pipeline.cli import main
 from imitate.pipeline.codecs.dmp import write_models
 from imitate.pipeline.log import LogReader, LogWriter
+from imitate.stages.demonstration import LOG_EPOCH_NS
 from imitate.stages.fit import Primitive
 from tests.simulate._synthetic import fitted_primitives
 
@@ -38,22 +39,24 @@ def runs(tmp_path_factory):
 
 def test_topics_and_types(runs):
     r = LogReader(runs / "sim.mcap")
+    scalar, markers = "imitate_msgs/msg/ScalarStamped", "visualization_msgs/msg/MarkerArray"
     expected = {
         "/sim/joint_states": "sensor_msgs/msg/JointState",
         "/sim/ee_pose": "geometry_msgs/msg/PoseStamped",
         "/sim/ee_target": "geometry_msgs/msg/PoseStamped",
         "/sim/object/pose": "geometry_msgs/msg/PoseStamped",
-        "/sim/gripper": "imitate_msgs/msg/ScalarStamped",
-        "/sim/contacts": "imitate_msgs/msg/ScalarStamped",
-        "/sim/phase": "imitate_msgs/msg/ScalarStamped",
+        "/sim/gripper": scalar, "/sim/contacts": scalar, "/sim/phase": scalar,
+        "/sim/lift_height": scalar, "/sim/tracking_error": scalar,
+        "/sim/tracking_error_angle": scalar,
         "/sim/joint_trajectory": "trajectory_msgs/msg/JointTrajectory",
         "/sim/metrics": "diagnostic_msgs/msg/DiagnosticArray",
-        "/sim/robot/markers": "visualization_msgs/msg/MarkerArray",
-        "/tf": "tf2_msgs/msg/TFMessage",
+        "/sim/robot/markers": markers, "/sim/path": markers,
+        "/tf": "tf2_msgs/msg/TFMessage", "/tf_static": "tf2_msgs/msg/TFMessage",
     }
     assert {t: i.msgtype for t, i in r.topics.items()} == expected
     js = r.joint_states("/sim/joint_states")
-    np.testing.assert_array_equal(np.diff(js.t_ns), 10_000_000)  # 100 Hz from log time 0
+    np.testing.assert_array_equal(np.diff(js.t_ns), 10_000_000)  # 100 Hz from the log epoch
+    assert js.t_ns[0] == LOG_EPOCH_NS
     assert js.names[:6] == [f"joint_{i}" for i in range(1, 7)]
     assert np.all(np.abs(js.effort[:, :3]) <= 30.5) and np.all(np.abs(js.effort[:, 3:6]) <= 6.8)
     assert np.abs(js.effort[:, :6]).max() > 1.0  # real torques, holding the arm against gravity
@@ -62,16 +65,10 @@ def test_topics_and_types(runs):
     assert obj.position[-1, 2] - obj.position[0, 2] >= 0.15
     (traj,) = [m.msg for m in r.messages("/sim/joint_trajectory")]
     assert len(traj.points) == len(js.t_ns) and list(traj.joint_names) == js.names[:6]
-    # the robot drawn for Foxglove: the arm's line strip starts at the base and ends at the
-    # hand, whose /tf frame is where the strip ends; the bottle cylinder sits on the bottle pose
-    marks = [m.msg for m in r.messages("/sim/robot/markers")]
-    tfs = [m.msg for m in r.messages("/tf")]
-    assert len(marks) == len(js.t_ns) == len(tfs)
-    last, tf = marks[-1], {x.child_frame_id: x.transform.translation for x in tfs[-1].transforms}
-    end = last.markers[0].points[-1]
-    assert (end.x, end.y, end.z) == (tf["hand"].x, tf["hand"].y, tf["hand"].z)
-    assert last.markers[0].points[0].z == 0.0  # the base stands on the robot_base origin
-    assert last.markers[1].pose.position.z == obj.position[-1, 2]
+    # once, latched at the start: the scene's geometry, the DMP's path and the summary
+    for topic in ("/sim/robot/markers", "/sim/path", "/sim/metrics", "/tf_static"):
+        assert [m.log_time_ns for m in r.messages(topic)] == [LOG_EPOCH_NS], topic
+    assert r.topics["/tf"].count == len(js.t_ns)
     (diag,) = [m.msg for m in r.messages("/sim/metrics")]
     values = {kv.key: kv.value for kv in diag.status[0].values}
     assert float(values["success"]) == 1.0 and diag.status[0].level == 0
@@ -146,6 +143,7 @@ def test_replay_render_draws_logged_states(runs, tmp_path):
 
     gif = tmp_path / "out.gif"
     assert imitate("replay", runs / "sim.mcap", "--render", gif, "--fps", "1") == 0
-    duration = LogReader(runs / "sim.mcap").joint_states("/sim/joint_states").t_ns[-1] / 1e9
+    t_ns = LogReader(runs / "sim.mcap").joint_states("/sim/joint_states").t_ns
+    duration = (t_ns[-1] - t_ns[0]) / 1e9
     with Image.open(gif) as im:
         assert im.n_frames == int(np.floor(duration)) + 1  # one logged state per second

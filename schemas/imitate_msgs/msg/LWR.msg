@@ -8,7 +8,7 @@
 std_msgs/Header header
 string segment                  # segment label
 string group                    # DOF group of the primitives ("pose", "position", ...)
-string method                   # "lwr" | "nearest" | "mean" | "linear"
+string method                   # "lwr" | "gpr" | "promp" | "nearest" | "mean" | "linear" (gpr, promp: no bandwidth)
 string task                     # task parameter kinds ("object_start", "hand_end+start", "config")
 string[] sources                # the library's fit logs (file names), one per demonstration
 uint32 n_demos                  # n

@@ -1,0 +1,122 @@
+"""One DMP from several demonstrations (``fit_many``, ``dmp._many``).
+
+The rollout of a gated DMP on normalized time is affine in (start, start velocity, goal,
+weights) jointly, and every single fit is linear in its demonstration: so the mean primitive
+of a family whose variations cancel is the primitive of the mean shape, exactly, and the
+rollout of the mean parameters is the mean of the single rollouts.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from imitate.dmp import DMP, CartesianDMP, OrientationDMP
+from imitate.dmp.rotations import angle_between, quat_exp, quat_mul
+
+
+def _shape(n: int, T: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    t = np.linspace(0.0, T, n)
+    s = t / T
+    mj = 10 * s**3 - 15 * s**4 + 6 * s**5
+    base = np.column_stack([0.4 * mj, 0.1 * np.sin(np.pi * mj), 0.2 * mj])
+    bump = np.column_stack([np.sin(np.pi * s) ** 2, np.zeros_like(s), np.sin(2 * np.pi * s)])
+    return t, base, bump
+
+
+def test_variations_that_cancel_give_the_mean_shape() -> None:
+    t, base, bump = _shape(200, 1.5)
+    a = np.array([-0.03, 0.01, 0.02])  # sums to 0
+    fam = DMP(3, n_basis=30).fit_many([t] * 3, [base + ak * bump for ak in a])
+    one = DMP(3, n_basis=30).fit(t, base)
+    assert fam.demo_weights_.shape == (3, 3, 30)
+    np.testing.assert_allclose(fam.weights, one.weights, atol=1e-9 * np.abs(one.weights).max())
+    np.testing.assert_allclose(fam.goal, one.goal, atol=1e-15)
+    _, Y1 = fam.rollout(dt=0.01)
+    _, Y2 = one.rollout(dt=0.01)
+    np.testing.assert_allclose(Y1, Y2, atol=1e-9)
+
+
+def test_same_shape_at_different_durations_is_that_shape() -> None:
+    ts, Ys = [], []
+    for T in (1.0, 1.5, 2.0):
+        t, base, _ = _shape(150, T)
+        ts.append(t)
+        Ys.append(base)
+    fam = DMP(3, n_basis=25).fit_many(ts, Ys)
+    one = DMP(3, n_basis=25).fit(ts[1], Ys[1])
+    assert fam.duration == pytest.approx(1.5, abs=1e-12)
+    np.testing.assert_allclose(fam.weights, one.weights, atol=1e-9 * np.abs(one.weights).max())
+
+
+def test_mean_rollout_is_the_mean_of_the_single_rollouts() -> None:
+    """Different starts and goals, one duration: rollout(mean params) = mean of rollouts."""
+    rng = np.random.default_rng(3)
+    t, base, bump = _shape(120, 1.2)
+    demos = [base + rng.normal(0, 0.02, 3) * bump + rng.normal(0, 0.05, 3) * t[:, None] / 1.2
+             + rng.normal(0, 0.05, 3) for _ in range(5)]
+    fam = DMP(3, n_basis=20).fit_many([t] * 5, demos)
+    singles = [DMP(3, n_basis=20).fit(t, Y) for Y in demos]
+    _, Yf = fam.rollout(dt=0.01)
+    Ym = np.mean([m.rollout(dt=0.01)[1] for m in singles], axis=0)
+    np.testing.assert_allclose(Yf, Ym, atol=1e-10)
+    np.testing.assert_allclose(fam.y0, np.mean([Y[0] for Y in demos], axis=0), atol=1e-15)
+
+
+def test_orientation_family() -> None:
+    t = np.linspace(0.0, 1.0, 100)
+    s = t
+    qs = []
+    for a in (-0.1, 0.0, 0.1):
+        v = np.column_stack([0.8 * s, a * np.sin(np.pi * s), 0.3 * s])
+        qs.append(quat_mul(quat_exp(v), np.array([0.0, 0.0, 0.0, 1.0])))
+    fam = OrientationDMP(n_basis=20).fit_many([t] * 3, qs)
+    _, Q = fam.rollout(dt=0.01)
+    # the family's start and goal are the mean of the demonstrated ones
+    assert np.degrees(angle_between(Q[-1], fam.goal)) < 0.06  # reaches its goal (1e-3 rule)
+    assert np.degrees(angle_between(fam.goal, qs[1][-1])) < 0.5  # symmetric family: the middle
+    c = CartesianDMP(n_basis=20).fit_many([t] * 3, [np.zeros((100, 3)) + s[:, None]] * 3, qs)
+    assert c.fitted and c.duration == pytest.approx(1.0)
+
+
+def test_real_reaches_stay_within_the_single_fit_error() -> None:
+    """ue_adl right-arm reaches: |mean rollout - mean demo| <= mean single-fit error (triangle
+    inequality), up to the start-velocity mismatch of different durations (demos start at
+    rest: small)."""
+    from imitate.pipeline.datadir import data_dir
+    from imitate.stages.generalize._datasets import ue_adl_reaches
+
+    root = data_dir()
+    if not (root / "ue_adl").is_dir():
+        pytest.skip("ue_adl recordings not present")
+    segs = ue_adl_reaches(root, "R")
+    ts = [np.asarray(s.t) - s.t[0] for s in segs]
+    Ps = [np.asarray(s.position) for s in segs]
+    fam = DMP(3, n_basis=30).fit_many(ts, Ps)
+    u = np.linspace(0, 1, 200)
+
+    def norm(t: np.ndarray, P: np.ndarray) -> np.ndarray:
+        return np.column_stack([np.interp(u, t / t[-1], P[:, j]) for j in range(3)])
+
+    mean_demo = np.mean([norm(t, P) for t, P in zip(ts, Ps, strict=True)], axis=0)
+    errs = []
+    for t, P in zip(ts, Ps, strict=True):
+        tt, Y = DMP(3, n_basis=30).fit(t, P).rollout(dt=0.005)
+        errs.append(np.linalg.norm(norm(tt, Y) - norm(t, P), axis=1).mean())
+    tf, Yf = fam.rollout(dt=0.005)
+    gap = np.linalg.norm(norm(tf, Yf) - mean_demo, axis=1).mean()
+    assert gap <= np.mean(errs) + 2e-3
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda: DMP(3).fit_many(np.linspace(0, 1, 10), [np.zeros((10, 3))]), "ts"),
+    (lambda: DMP(3).fit_many([np.linspace(0, 1, 10)], [np.zeros((10, 3))]), ">= 2"),
+    (lambda: DMP(3).fit_many([np.linspace(0, 1, 10)] * 2, [np.zeros((10, 3))]), "Ys"),
+    (lambda: DMP(3).fit_many([np.linspace(0, 1, 10)] * 2, [np.zeros((10, 3)),
+                                                          np.zeros((10, 2))]),
+     "demonstration 1"),
+    (lambda: OrientationDMP().fit_many([np.linspace(0, 1, 10)] * 2, [np.zeros((10, 4))]), "Qs"),
+])
+def test_bad_arguments(call, match) -> None:
+    with pytest.raises(ValueError, match=match):
+        call()
