@@ -274,6 +274,7 @@ class DMP:
         self
         """
         t, Y = self._check_demo(t, Y)
+        self.__dict__.pop("demo_weights_", None)  # a fit of one demonstration has no family
         res = _weights.fit_batch(self, t, Y[None], checked=True)
         self.weights = res["weights"][0]
         self.y0, self.goal, self.yd0 = res["y0"][0], res["goal"][0], res["yd0"][0]
@@ -287,7 +288,8 @@ class DMP:
         Parameters
         ----------
         ts : sequence of ndarray, each (T_k,)
-            Sample times of each demonstration (any lengths, offsets and durations).
+            Sample times of each demonstration (any lengths, offsets and durations; each is
+            resampled to the largest sample count, uniformly over its own span).
         Ys : sequence of ndarray, each (T_k, n_dims)
             Demonstrated positions.
 
@@ -300,9 +302,9 @@ class DMP:
         Notes
         -----
         For the gated and Hoffmann formulations the mean of the single fits' weights is the
-        joint least-squares fit of all demonstrations on normalized time, each from its own
-        start to its own goal (``dmp._many``): the normal equations add up, and the forcing
-        scale K is the same in all of them.
+        joint least-squares fit of all demonstrations on one normalized time grid, each from
+        its own start to its own goal (``dmp._many``): the normal equations add up, and the
+        forcing scale K is the same in all of them.
         """
         fitted = _many.fit_each(self, ts, [Ys], ["Ys"])
         m = _many.combine(fitted, dict.fromkeys(("weights", "y0", "goal", "yd0", "duration"),

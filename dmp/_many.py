@@ -10,15 +10,18 @@ velocity, the goal, the gate and each basis function), and the forcing term's sc
 depend on the start or the goal.  So the weights that best fit N demonstrations jointly, each
 started from its own start towards its own goal,
 
-    w* = argmin_w  sum_k 1/n_k sum_s |y_k(s; w) - Y_k(s)|^2       (each demonstration counts once)
+    w* = argmin_w  sum_k sum_s |y_k(s; w) - Y_k(s)|^2
 
-are the mean of the weights fitted to each demonstration alone, w* = 1/N sum_k w_k: the normal
-equations of the joint problem are the sum of the single ones, which share M^T M.  (The end-point
+over one normalized grid s shared by all demonstrations (each is resampled to the largest
+sample count first: cubic spline, quaternions by slerp) are the mean of the weights fitted to
+each demonstration alone, w* = 1/N sum_k w_k: the normal equations of the joint problem are the
+sum of the single ones, which share M^T M (on different grids each would have its own M, and the
+mean would only approximate the joint fit).  (The end-point
 constraint of the single fits is linear too, and the mean of the constrained solutions is the
 solution under the mean constraint.)  Start, goal, start velocity and duration are the
 demonstrations' means (orientations: the chordal L2 mean of the start and of the goal
 quaternions, :meth:`scipy.spatial.transform.Rotation.mean`); the per-demonstration weights are
-kept (``demo_weights``) so their spread is at hand.  For ``ijspeert2013`` the forcing is scaled
+kept (``demo_weights_``, not written to a log) so their spread is at hand.  For ``ijspeert2013`` the forcing is scaled
 by ``(g - y0)``, different in every demonstration, and the mean of the weights is only an
 approximation of the joint fit (stated, not hidden).
 
@@ -50,14 +53,42 @@ def _demos(ts: Sequence[Any], arrays: Sequence[Sequence[Any]], names: Sequence[s
             for k, t in enumerate(ts)]
 
 
+def _common_grid(demo: tuple[np.ndarray, ...], n: int, quaternion: Sequence[bool]
+                 ) -> tuple[np.ndarray, ...]:
+    """One demonstration resampled to n uniform samples over its own time span (cubic spline;
+    quaternions by slerp), so every demonstration has the same normalized grid."""
+    from scipy.interpolate import CubicSpline
+
+    from imitate.dmp.rotations import quat_continuous, quat_normalize, slerp
+
+    t = demo[0]
+    if t.size == n and np.allclose(np.diff(t), (t[-1] - t[0]) / (n - 1), rtol=1e-9, atol=0):
+        return demo
+    if t.ndim != 1 or t.size < 2 or not np.all(np.diff(t) > 0):
+        return demo  # the model's fit names what is wrong
+    tn = np.linspace(t[0], t[-1], n)
+    out = [tn]
+    for a, q in zip(demo[1:], quaternion, strict=True):
+        if a.ndim < 1 or a.shape[0] != t.size or not np.all(np.isfinite(a)):
+            return demo
+        out.append(slerp(t, quat_continuous(quat_normalize(a)), tn) if q
+                   else CubicSpline(t, a, axis=0)(tn))
+    return tuple(out)
+
+
 def fit_each(model: Any, ts: Sequence[Any], arrays: Sequence[Sequence[Any]],
-             names: Sequence[str]) -> list[Any]:
-    """A copy of ``model`` fitted to each demonstration (ValueErrors name the demonstration)."""
+             names: Sequence[str], quaternion: Sequence[bool] | None = None) -> list[Any]:
+    """A copy of ``model`` fitted to each demonstration, all resampled to one normalized grid
+    (the largest sample count: the joint fit's equivalence needs the same design for all);
+    ValueErrors name the demonstration."""
+    demos = _demos(ts, arrays, names)
+    quats = list(quaternion) if quaternion is not None else [False] * len(arrays)
+    n = max(d[0].size for d in demos)
     out = []
-    for k, demo in enumerate(_demos(ts, arrays, names)):
+    for k, demo in enumerate(demos):
         m = copy.deepcopy(model)
         try:
-            m.fit(*demo)
+            m.fit(*_common_grid(demo, n, quats))
         except ValueError as exc:
             raise ValueError(f"demonstration {k}: {exc}") from None
         out.append(m)

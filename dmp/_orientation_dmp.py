@@ -236,6 +236,7 @@ class OrientationDMP:
         if not np.all(np.isfinite(Q)):
             raise ValueError("demonstration contains NaN or inf")
         Q = quat_continuous(quat_normalize(Q))
+        self.__dict__.pop("demo_weights_", None)  # a fit of one demonstration has no family
         if self.formulation != "gated":
             ude.fit(self, t, Q)
             return self
@@ -257,7 +258,7 @@ class OrientationDMP:
         ``log(q_g conj(q))``, where the forcing scale does not depend on start or goal, so
         their mean is the joint fit). ``demo_weights_`` (N, 3, n_basis): the single fits'.
         """
-        fitted = _many.fit_each(self, ts, [Qs], ["Qs"])
+        fitted = _many.fit_each(self, ts, [Qs], ["Qs"], quaternion=[True])
         m = _many.combine(fitted, {"weights": _many.mean0, "omega0": _many.mean0,
                                    "duration": _many.mean0, "q0": _many.mean_quaternion,
                                    "goal": _many.mean_quaternion})

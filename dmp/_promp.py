@@ -49,6 +49,10 @@ from imitate.dmp._promp_basis import (
 from imitate.dmp._promp_em import em
 
 PROMP_METHODS = ("least_squares", "em")
+#: below this ridge a demonstration with fewer samples than basis functions is refused: the
+#: default 1e-12 only keeps the factorization alive, and the weights blow up (a 400-basis fit of
+#: 150-sample reaches reproduced them to 262 mm)
+MIN_RIDGE = 1e-6
 
 
 def _count(value: Any, name: str, minimum: int) -> int:
@@ -181,6 +185,12 @@ class ProMP:
         self
         """
         zs, ys, durations = demo_phases(ts, Ys, self.n_dims)
+        for k, z in enumerate(zs):  # more basis functions than samples: weights not determined
+            if z.size < self.n_basis and self.regularization < MIN_RIDGE:
+                raise ValueError(f"ts[{k}] has {z.size} samples, fewer than n_basis "
+                                 f"({self.n_basis}): the weights are not determined; use "
+                                 f"n_basis <= {min(z.size for z in zs)} or regularization >= "
+                                 f"{MIN_RIDGE:g}")
         Phis = [basis_at(z, self.n_basis, self.overlap) for z in zs]
         factors: dict[bytes, Any] = {}
         W = np.empty((len(ys), self.n_weights))

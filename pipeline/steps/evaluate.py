@@ -139,21 +139,27 @@ def collect(inputs: list[Path], digests: list[str]) -> dict[str, Any]:
         prov = reader.provenance
         loo = (prov.info.get("loo") if prov is not None else None) or {}
         if loo and not generalization:  # the first generalize log that has them, both tables
-            generalization = {m: {k: float(v) for k, v in values.items()}
+            generalization = {m: {k: _value(v) for k, v in values.items()}
                               for m, values in loo.items()}
             per = prov.info.get("loo_by_segment") or {}
             order = list(prov.info.get("generalize", {}).get("segments", []))
             order += [label for label in per if label not in order]  # execution order
-            by_segment = {label: {m: {k: float(v) for k, v in values.items()}
+            by_segment = {label: {m: {k: _value(v) for k, v in values.items()}
                                   for m, values in per[label].items()}
                           for label in order if label in per}
-            floor = {label: {k: float(v) for k, v in values.items()}
+            floor = {label: {k: _value(v) for k, v in values.items()}
                      for label, values in (prov.info.get("loo_floor") or {}).items()}
     stages = [n.split(":", 1)[0] for n in names]
     return {"demos": demos, "reproductions": reproductions, "simulations": simulations,
             "generalization": generalization or None,
             "generalization_by_segment": by_segment or None,
             "generalization_floor": floor or None, "stages": stages}
+
+
+def _value(v: Any) -> float:
+    """A leave-one-out error from the provenance: None (a method that could not predict every
+    held-out demonstration) is NaN, "n/a" in the report."""
+    return float("nan") if v is None else float(v)
 
 
 def _diagnostics(ev: Evaluation) -> Any:

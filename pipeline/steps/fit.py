@@ -62,14 +62,21 @@ def run(inputs: list[Path], output: Path, params: FitParams, provenance: Provena
     if params.model == "promp":
         cov = [v for e in result.info["errors"].values() for k, v in e.items()
                if k.endswith("coverage_2sigma")]
-        kind = f"ProMP, {min(cov):.0%} of the demonstrated samples within 2 sigma"
+        kind = "ProMP" + (f", {min(cov):.0%} of a held-out demonstration's samples within 2 "
+                          "sigma of the others' ProMP" if cov else "")
     elif params.model == "rhythmic":
         periods = sorted({round(e["period_s"], 3) for e in result.info["errors"].values()})
         kind = f"rhythmic, period {', '.join(f'{p:g}' for p in periods)} s"
     what = Path(name).name if len(demos) == 1 else f"{len(demos)} demonstrations"
+    basis = f"{params.n_basis} basis"
+    used = sorted({int(v) for e in result.info["errors"].values() for k, v in e.items()
+                   if k.endswith("_n_basis")})
+    if used and used != [params.n_basis]:
+        basis += f" ({', '.join(map(str, used))} where a segment has fewer samples)"
+    spread = len(demos) > 1
     return (f"fit: {what}: {n_seg} segment(s) x ({groups}) = "
-            f"{len(result.items)} primitives, {params.n_basis} basis, "
-            f"{kind}{_worst(result.info['errors'])} -> {output}")
+            f"{len(result.items)} primitives, {basis}, "
+            f"{kind}{_worst(result.info['errors'], spread)} -> {output}")
 
 
 def write(log: LogWriter, prims: Primitives) -> None:
@@ -95,13 +102,17 @@ def read(reader: LogReader) -> Primitives:
     return prims
 
 
-def _worst(errors: dict[str, dict[str, float]]) -> str:
+def _worst(errors: dict[str, dict[str, float]], family: bool = False) -> str:
+    """The worst reproduction and goal errors (of a family: its mean's distance from the
+    demonstrations, their spread, not a fitting error)."""
     def worst(key: str) -> float | None:
         v = [e[key] for e in errors.values() if key in e]
         return max(v) if v else None
 
     out = ""
-    for title, pos_key, ori_key in (("worst reproduction RMSE", "position_rmse_m",
+    first = "spread of the demonstrations around the family's DMP (mean RMSE)" if family \
+        else "worst reproduction RMSE"
+    for title, pos_key, ori_key in ((first, "position_rmse_m",
                                      "orientation_rms_deg"),
                                     ("goal error", "position_goal_error_m",
                                      "orientation_goal_error_deg")):

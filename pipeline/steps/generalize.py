@@ -85,8 +85,11 @@ def run(inputs: list[Path], output: Path, params: GeneralizeParams,
         write(log, result)
     best = ""
     if result.loo:
+        def mm(v: float | None) -> str:
+            return "n/a" if v is None else f"{v * 1e3:.1f}"
+
         best = " | LOO path/goal error (mm): " + ", ".join(
-            f"{m} {v['path_error_m'] * 1e3:.1f}/{v['goal_error_m'] * 1e3:.1f}"
+            f"{m} {mm(v['path_error_m'])}/{mm(v['goal_error_m'])}"
             for m, v in result.loo.items())
         if "mean" in result.floor:
             f = result.floor["mean"]

@@ -228,7 +228,8 @@ def headline(metrics: Sequence[Metric]) -> list[tuple[str, str]]:
         cards.append((f"{float(np.median(rmse)) * 1e3:.2g} mm",
                       f"median reproduction error ({len(rmse)} DMPs)"))
     gl = {(m.item, m.name): m.value for m in metrics if m.name.startswith("generalization.")}
-    learned = [k for k in gen.LEARNED if (k, "generalization.path_error_m") in gl]
+    learned = [k for k in gen.LEARNED if np.isfinite(gl.get((k, "generalization.path_error_m"),
+                                                              float("nan")))]
     if learned and ("nearest", "generalization.path_error_m") in gl:
         best = min(learned, key=lambda k: gl[(k, "generalization.path_error_m")])
 
@@ -250,6 +251,7 @@ def headline(metrics: Sequence[Metric]) -> list[tuple[str, str]]:
 def _generalization(ev: Evaluation, table: Mapping[str, Mapping[str, float]], figures: bool,
                     by_segment: Mapping[str, Mapping[str, Mapping[str, float]]],
                     floor: Mapping[str, Mapping[str, float]]) -> None:
+    table = gen.finite(table)
     ev.metrics += gen.metrics(table, floor)
     sec = gen.section(table, by_segment or {"all": table}, floor)
     ev.sections.append(sec)

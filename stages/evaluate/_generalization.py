@@ -17,6 +17,8 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
+import numpy as np
+
 from imitate.stages.evaluate._report import Section
 from imitate.stages.evaluate._table import Metric, metrics_from, num
 
@@ -33,9 +35,17 @@ def ordered(table: Table) -> list[str]:
     return [m for m in known if m in table] + [m for m in table if m not in known]
 
 
+def finite(table: Table) -> dict[str, dict[str, float]]:
+    """The table with None (a method that could not predict every held-out demonstration)
+    as NaN."""
+    return {m: {k: float("nan") if v is None else float(v) for k, v in vals.items()}
+            for m, vals in table.items()}
+
+
 def best_learned(table: Table) -> str | None:
-    """The learned method with the smallest mean path error (None when none ran)."""
-    have = [m for m in LEARNED if m in table]
+    """The learned method with the smallest mean path error (None when none has one)."""
+    have = [m for m in LEARNED if m in table and table[m]["path_error_m"] == table[m]
+            ["path_error_m"]]
     return min(have, key=lambda m: table[m]["path_error_m"]) if have else None
 
 
@@ -45,12 +55,14 @@ def _ratio(a: float | None, b: float | None) -> float:
 
 def metrics(table: Table, floor: Mapping[str, Mapping[str, float]]) -> list[Metric]:
     """Every method's errors, the floor's, and the comparisons (module docstring)."""
+    table = finite(table)
     out: list[Metric] = []
     for method, values in table.items():
         out += metrics_from(method, "generalization", dict(values))
     if "mean" in floor:
         out += metrics_from("floor", "generalization", dict(floor["mean"]))
-    base = [table[m]["path_error_m"] for m in BASELINES if m in table]
+    base = [table[m]["path_error_m"] for m in BASELINES
+            if m in table and np.isfinite(table[m]["path_error_m"])]
     if "lwr" in table and base:
         out.append(Metric("lwr", "generalization.lwr_vs_best_baseline",
                           table["lwr"]["path_error_m"] / min(base)))
@@ -69,6 +81,8 @@ def metrics(table: Table, floor: Mapping[str, Mapping[str, float]]) -> list[Metr
 def section(table: Table, by_segment: Mapping[str, Table],
             floor: Mapping[str, Mapping[str, float]]) -> Section:
     """The table (module docstring) as a report section."""
+    table = finite(table)
+    by_segment = {label: finite(t) for label, t in by_segment.items()}
     segments = list(by_segment)
     header = ["method"]
     for label in segments:

@@ -48,7 +48,10 @@ def fit_family(demos: list[Demonstration], p: FitParams) -> Primitives:
             r.setdefault("t", []).append(tt + t0)
             err.update(_many.family_errors(group, tt, arrays, parts))
             if promp:
-                err[f"{group}_coverage_2sigma"] = _promp.coverage(model, parts, group)
+                err[f"{group}_n_basis"] = float(model.n_basis)
+                cov = _promp.coverage(parts, group, p)
+                if cov is not None:
+                    err[f"{group}_coverage_2sigma"] = cov
         errors[label] = err
     out = {g: {k: np.concatenate(v) for k, v in r.items()} for g, r in rollout.items()}
     for g, r in out.items():

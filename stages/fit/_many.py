@@ -48,7 +48,9 @@ def shared_labels(demos: Sequence[Demonstration], wanted: Sequence[str]) -> list
         return list(wanted)
     common = [lab for lab in dict.fromkeys(labels[0]) if all(lab in h for h in labels[1:])]
     if not common:
-        raise InputError(None, "the demonstrations share no segment label: give --segment")
+        each = "; ".join(f"{_name(d, k)}: {name_some(list(dict.fromkeys(h)), limit=4)}"
+                         for k, (d, h) in enumerate(zip(demos, labels, strict=True)))
+        raise InputError(None, f"the demonstrations share no segment label ({each})")
     return common
 
 
@@ -127,7 +129,9 @@ def fit_family(parts: Sequence[Demonstration], groups: list[str], kw: dict[str, 
             out.append(("joints", names, DMP(len(names), method=p.method, **kw).fit_many(
                 ts, [q.joints for q in parts])))
     except ValueError as exc:
-        raise InputError(None, f"segment {label!r}: {exc}") from None
+        from imitate.stages.fit._promp import error_source
+
+        raise InputError(error_source(exc, parts), f"segment {label!r}: {exc}") from None
     return out
 
 

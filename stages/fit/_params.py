@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import inspect
 from dataclasses import dataclass
 from typing import Any, ClassVar
@@ -73,9 +74,20 @@ class FitParams(StageParams):
                                  unit="s", gt=0.0, le=3600.0)
 
     def check(self) -> None:
-        """A period only makes sense for a rhythmic fit."""
+        """A period only makes sense for a rhythmic fit; a ProMP takes only ``n_basis`` (and
+        the segments and groups), so a DMP setting given with ``--model promp`` is refused
+        instead of being recorded and ignored."""
         if self.period is not None and self.model != "rhythmic":
             raise ParamError("period", "applies to --model rhythmic only")
+        if self.model == "promp":
+            for name in ("formulation", "widths", "overlap", "alpha_y", "alpha_x", "method",
+                         "orientation_method", "regularization", "refine"):
+                if getattr(self, name) != _FIELD_DEFAULTS[name]:
+                    raise ParamError(name, "applies to DMP fits, not --model promp (a ProMP "
+                                     "takes --basis)")
+
+
+_FIELD_DEFAULTS = {f.name: f.default for f in dataclasses.fields(FitParams)}
 
 
 def fit_kwargs(p: FitParams) -> dict[str, Any]:

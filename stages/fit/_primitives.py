@@ -38,7 +38,7 @@ class Primitive:
         ``pose``, ``position``, ``orientation``, ``aperture`` or ``joints``.
     dof_names : list of str
         Names of the position coordinates (``x, y, z``, joint names, ``aperture``).
-    model : DMP, OrientationDMP or CartesianDMP
+    model : DMP, OrientationDMP, CartesianDMP, RhythmicDMP, ProMP or CartesianProMP
     segment_start : float
         Segment start, s from the recording start.
     frame_id : str

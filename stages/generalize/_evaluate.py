@@ -67,20 +67,28 @@ def leave_one_out(demos: list[Demo], methods: tuple[str, ...] = METHODS,
                   relative_goal: bool | None = None,
                   rollout: Callable[[dict[str, Any], float], tuple[np.ndarray, np.ndarray]]
                   = rollout_positions) -> dict[str, np.ndarray]:
-    """Per method, an array (n, 3) of (path, goal, duration) errors of each held-out demo."""
+    """Per method, an array (n, 3) of (path, goal, duration) errors of each held-out demo.
+
+    A method that cannot learn from the n - 1 others (``promp`` needs 3, a prediction too far
+    outside the library, ...) gets NaN for that held-out demonstration: the report shows n/a,
+    and the other methods are still compared.
+    """
     n = len(demos)
     if n < 2:
         raise ValueError("leave-one-out needs at least 2 demonstrations")
     X = np.array([d.task for d in demos], float)
     out: dict[str, np.ndarray] = {}
     for m in methods:
-        errs = np.empty((n, 3))
+        errs = np.full((n, 3), np.nan)
         for k in range(n):
             keep = [i for i in range(n) if i != k]
-            g = Generalizer(method=m, task_slice=task_slice, criterion=criterion,
-                            groups=groups, relative_goal=relative_goal).fit(
-                X[keep], [demos[i].params for i in keep])
-            p = g.predict(X[k], start=demos[k].start)
+            try:
+                g = Generalizer(method=m, task_slice=task_slice, criterion=criterion,
+                                groups=groups, relative_goal=relative_goal).fit(
+                    X[keep], [demos[i].params for i in keep])
+                p = g.predict(X[k], start=demos[k].start)
+            except ValueError:
+                continue
             tp, Pp = rollout(p, dt)
             errs[k] = compare(tp, Pp, demos[k].t, demos[k].position)
         out[m] = errs

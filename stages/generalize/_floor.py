@@ -16,7 +16,10 @@ leave-one-out).  For a smooth f, with delta_ip = |x_i - x_j|^2 in the standardiz
 
 because the error of a neighbour's repetition holds two independent noises (2 var e) plus the
 change of f over the distance.  The intercept A of the line through (delta(p), gamma(p)),
-p = 1 .. P, estimates var e; the floor is sqrt(A) (0 when A < 0).  With n = 10 to 20
+p = 1 .. P, estimates var e, a mean square over the demonstrations; the leave-one-out table
+reports mean errors, so the floor is sqrt(A) brought to that scale by the nearest neighbours' own
+ratio of mean to root-mean-square error, ``mean_i E_i1 / sqrt(mean_i E_i1^2)`` (<= 1; 0 when
+A < 0).  With n = 10 to 20
 demonstrations the estimate is rough (P = 3 neighbours, a few tens of pairs): read it as "of this
 order", and a method close to it as having explained what the data can explain.  The nearest
 neighbour itself sits near sqrt(2) x floor, which bounds what any method can gain over it to about
@@ -84,10 +87,14 @@ def gamma_floor(X: np.ndarray, inv_scale: np.ndarray, error: Callable[[int, int]
         E = np.array([error(i, int(j)) for i, j in enumerate(js)])
         deltas.append(D[np.arange(n), js].mean())
         gammas.append((E**2).mean(axis=0) / 2.0)
+        if p == 0:
+            first = E
     d, g = np.array(deltas), np.array(gammas)  # (P,), (P, k)
     if P == 1 or np.ptp(d) <= 1e-12 * max(d.max(), 1.0):
         A = g.min(axis=0)  # no slope to fit: the closest pairs bound the noise from above
     else:
         B = np.polyfit(d, g, 1)
         A = B[1]
-    return np.sqrt(np.clip(A, 0.0, None))
+    rms = np.sqrt((first**2).mean(axis=0))
+    ratio = np.where(rms > 0, first.mean(axis=0) / np.where(rms > 0, rms, 1.0), 1.0)
+    return np.sqrt(np.clip(A, 0.0, None)) * ratio

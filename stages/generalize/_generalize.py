@@ -276,7 +276,10 @@ def _models(library: Sequence[Primitives], demos: list, names: list[str], labels
                 raise InputError(None, f"segment {label!r} ({group}): {exc}") from None
             models[(label, group)] = SegmentModel(g, prims, X, lib)
             if p.loo and len(lib) >= 3 and group in ("pose", "position"):
-                loo_all[label], floors[label] = _loo(g_args, X, lib, p.dt, relative)
+                try:
+                    loo_all[label], floors[label] = _loo(g_args, X, lib, p.dt, relative)
+                except ValueError as exc:
+                    raise InputError(None, f"segment {label!r}: leave-one-out: {exc}") from None
     return models, loo_all, floors
 
 
@@ -298,11 +301,23 @@ def _loo(g_args: dict[str, Any], X: np.ndarray, params: list[dict], dt: float,
     r = leave_one_out(demos, dt=dt, relative_goal=relative_goal, **g_args)
     floor = noise_floor(demos, task_slice=g_args["task_slice"], groups=g_args["groups"],
                         relative_goal=relative_goal, dt=dt)
-    return ({m: {"path_error_m": float(e[:, 0].mean()), "goal_error_m": float(e[:, 1].mean()),
-                 "duration_error_s": float(e[:, 2].mean())} for m, e in r.items()}, floor)
+    keys = ("path_error_m", "goal_error_m", "duration_error_s")
+    return ({m: {k: _plain(e[:, j].mean()) for j, k in enumerate(keys)} for m, e in r.items()},
+            floor)
 
 
-def _mean_loo(loo_all: dict[str, dict]) -> dict[str, dict[str, float]]:
+def _plain(v: float) -> float | None:
+    """A mean for the provenance: None (JSON null, "n/a" in the report) when a method could not
+    predict every held-out demonstration (NaN)."""
+    return float(v) if np.isfinite(v) else None
+
+
+def _mean_loo(loo_all: dict[str, dict]) -> dict[str, dict[str, float | None]]:
+    """Per method the mean over the segments (None when a segment's is None)."""
     methods = next(iter(loo_all.values())).keys()
-    return {m: {k: float(np.mean([v[m][k] for v in loo_all.values()]))
+
+    def mean(vals: list[float | None]) -> float | None:
+        return None if any(v is None for v in vals) else float(np.mean(vals))
+
+    return {m: {k: mean([v[m][k] for v in loo_all.values()])
                 for k in ("path_error_m", "goal_error_m", "duration_error_s")} for m in methods}

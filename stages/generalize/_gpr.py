@@ -12,7 +12,8 @@ ue_adl came out 22 mm off instead of 17; within an entry the columns share them)
     theta(x) ~ GP(m, k),    k(x, x') = s_1^2 exp(-|x - x'|^2 / (2 l^2))
                                       + s_2^2 (sigma_0^2 + x . x') + s_n^2 delta(x, x')
 
-on standardized inputs (one length scale per group of task columns, the LWR's base metric) and
+on inputs scaled by the LWR's base metric (one unit per group of task columns, e.g. per 3-D
+position; the RBF then has one length l for all of them) and
 standardized outputs (each column of P divided by its spread, so weights, goals in metres and
 durations in seconds count alike), with m the library mean.  The squared-exponential term is
 the local, nonlinear part, the linear (dot-product) term a global trend -- without it a query

@@ -153,9 +153,14 @@ class ProMPConditioner:
         not grow away from the library)."""
         return np.sqrt(np.clip(np.diag(self._conditioned(xq)[2]), 0.0, None))
 
-    def predictive_std(self, xq: np.ndarray) -> dict[str, float]:
+    def predictive_std(self, xq: np.ndarray) -> dict[str, float] | None:
         """The conditioned ProMP's spread at the goal (norm of the position standard
-        deviations at z = 1, m) and the duration's (delta method on ln T, s)."""
+        deviations at z = 1, m) and the duration's (delta method on ln T, s); None when the
+        library has no more demonstrations than task dimensions + 1 (its covariance has rank
+        n - 1: conditioning on d dimensions leaves only the jitter, a spread of 0 that would
+        claim a certainty the data do not give)."""
+        if self.X_.shape[0] - 1 <= self.d_:
+            return None
         promp, duration, cov = self._conditioned(xq)
         var = promp.var(np.array([1.0]))
         v = var[0] if isinstance(var, tuple) else var
@@ -165,13 +170,7 @@ class ProMPConditioner:
     def trajectory(self, xq: np.ndarray) -> tuple[np.ndarray, ...]:
         """The conditioned mean trajectory: (t, P or Y[, Q])."""
         promp, duration, _ = self._conditioned(xq)
-        n = max(3, round(duration / self.dt) + 1)
-        z = np.linspace(0.0, 1.0, n)
-        t = z * duration
-        if self.kind_ == "cartesian":
-            P, Q = promp.mean(z)
-            return t, P, Q
-        return t, promp.mean(z)
+        return promp.rollout(dt=self.dt, duration=duration)
 
     def predict(self, xq: np.ndarray) -> dict[str, Any]:
         """The DMP parameter dict (library type and hyperparameters) of the conditioned mean

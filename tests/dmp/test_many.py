@@ -79,33 +79,48 @@ def test_orientation_family() -> None:
     assert c.fitted and c.duration == pytest.approx(1.0)
 
 
-def test_real_reaches_stay_within_the_single_fit_error() -> None:
-    """ue_adl right-arm reaches: |mean rollout - mean demo| <= mean single-fit error (triangle
-    inequality), up to the start-velocity mismatch of different durations (demos start at
-    rest: small)."""
-    from imitate.pipeline.datadir import data_dir
-    from imitate.stages.generalize._datasets import ue_adl_reaches
+def test_mean_weights_are_the_joint_least_squares_fit() -> None:
+    """Different sample counts, durations, starts and goals: on the common grid the mean weights
+    minimize sum_k |y_k(w) - Y_k|^2 over every change that keeps the (mean) end constraint --
+    the objective is quadratic in w, so along any such direction d its minimum is at
+    -g / h = 0 (g, h: its exact first and second differences)."""
+    from imitate.dmp import _many
 
-    root = data_dir()
-    if not (root / "ue_adl").is_dir():
-        pytest.skip("ue_adl recordings not present")
-    segs = ue_adl_reaches(root, "R")
-    ts = [np.asarray(s.t) - s.t[0] for s in segs]
-    Ps = [np.asarray(s.position) for s in segs]
-    fam = DMP(3, n_basis=30).fit_many(ts, Ps)
-    u = np.linspace(0, 1, 200)
+    rng = np.random.default_rng(5)
+    ts, Ys = [], []
+    for n, T in ((80, 1.0), (130, 1.3), (200, 1.6)):
+        t, base, bump = _shape(n, T)
+        ts.append(t)
+        Ys.append(base * rng.uniform(0.8, 1.2) + rng.normal(0, 0.03) * bump
+                  + rng.normal(0, 0.05, 3))
+    fam = DMP(3, n_basis=15).fit_many(ts, Ys)
+    n = max(t.size for t in ts)
+    grids = [_many._common_grid((t, Y), n, [False]) for t, Y in zip(ts, Ys, strict=True)]
+    singles = [DMP(3, n_basis=15).fit(t, Y) for t, Y in grids]
 
-    def norm(t: np.ndarray, P: np.ndarray) -> np.ndarray:
-        return np.column_stack([np.interp(u, t / t[-1], P[:, j]) for j in range(3)])
+    def rollouts(W: np.ndarray) -> list[np.ndarray]:
+        out = []
+        for m, (t, _) in zip(singles, grids, strict=True):
+            p = m.get_params()
+            p["weights"] = W
+            out.append(DMP.from_params(p).rollout(dt=(t[-1] - t[0]) / (n - 1))[1][:n])
+        return out
 
-    mean_demo = np.mean([norm(t, P) for t, P in zip(ts, Ps, strict=True)], axis=0)
-    errs = []
-    for t, P in zip(ts, Ps, strict=True):
-        tt, Y = DMP(3, n_basis=30).fit(t, P).rollout(dt=0.005)
-        errs.append(np.linalg.norm(norm(tt, Y) - norm(t, P), axis=1).mean())
-    tf, Yf = fam.rollout(dt=0.005)
-    gap = np.linalg.norm(norm(tf, Yf) - mean_demo, axis=1).mean()
-    assert gap <= np.mean(errs) + 2e-3
+    def J(W: np.ndarray) -> float:
+        return sum(float(((Y - G) ** 2).sum()) for Y, (_, G) in zip(rollouts(W), grids,
+                                                                      strict=True))
+
+    w = fam.weights
+    # the end sample's sensitivity to each weight (the same for every demonstration and dim)
+    c = np.array([(rollouts(w + np.eye(15)[j][None])[0][-1] - rollouts(w)[0][-1])[0]
+                  for j in range(15)])
+    for _ in range(3):
+        d = rng.standard_normal((3, 15))
+        d -= np.outer(d @ c, c) / (c @ c)  # keeps every dimension's end point
+        eps = 1e-3
+        j0, jp, jm = J(w), J(w + eps * d), J(w - eps * d)
+        g, h = (jp - jm) / (2 * eps), (jp + jm - 2 * j0) / eps**2
+        assert h > 0 and abs(g / h) < 1e-6
 
 
 @pytest.mark.parametrize("call, match", [

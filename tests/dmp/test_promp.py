@@ -379,10 +379,11 @@ def test_bad_demonstrations(args, match):
 
 def test_too_few_samples_without_regularization():
     t = np.linspace(0, 1, 3)
-    with pytest.raises(ValueError, match=r"ts\[0\]: 3 samples do not determine 5 weights .*"
-                                         r"regularization=0"):
+    with pytest.raises(ValueError, match=r"ts\[0\] has 3 samples, fewer than n_basis \(5\)"):
         ProMP(2, 5, regularization=0.0).fit([t, t], [np.ones((3, 2)), np.zeros((3, 2))])
-    ProMP(2, 5).fit([t, t], [np.ones((3, 2)), np.zeros((3, 2))])  # the default ridge: fine
+    with pytest.raises(ValueError, match=r"regularization >= 1e-06"):
+        ProMP(2, 5).fit([t, t], [np.ones((3, 2)), np.zeros((3, 2))])  # the default ridge
+    ProMP(2, 5, regularization=1e-3).fit([t, t], [np.ones((3, 2)), np.zeros((3, 2))])  # fine
 
 
 @pytest.fixture(scope="module")
@@ -462,3 +463,14 @@ def test_missing_params_are_named(small):
 def test_unfitted_refuses(call):
     with pytest.raises(ValueError, match="this ProMP is not fitted"):
         call(ProMP(2, 5))
+
+
+def test_more_basis_functions_than_samples_is_refused() -> None:
+    """A demonstration with fewer samples than basis functions leaves weights undetermined
+    (the absolute ridge would let them blow up): a ValueError naming ts and the limit."""
+    from imitate.dmp import ProMP
+
+    ts = [np.linspace(0, 1, 30), np.linspace(0, 1, 12)]
+    Ys = [np.zeros((30, 1)), np.zeros((12, 1))]
+    with pytest.raises(ValueError, match=r"ts\[1\] has 12 samples.*n_basis <= 12"):
+        ProMP(n_dims=1, n_basis=20).fit(ts, Ys)

@@ -76,7 +76,7 @@ def test_promp_fit_log_is_lossless(family, tmp_path):
     paths, demos = family
     out = tmp_path / "promp.mcap"
     line = run_step("fit", paths, out, {"model": "promp", "n_basis": 15})
-    assert "ProMP" in line and "within 2 sigma" in line
+    assert "ProMP" in line and "within 2 sigma" in line  # leave-one-out: 3 demonstrations
     r = LogReader(out)
     assert r.topics["/promp/model"].count == 6 and "/dmp/model" not in r.topics
     assert "/promp/rollout/pose" in r.topics and "/promp/rollout/joints" in r.topics
@@ -93,9 +93,18 @@ def test_promp_fit_log_is_lossless(family, tmp_path):
             np.testing.assert_array_equal(np.asarray(v), np.asarray(pb[k]), err_msg=k)
     assert isinstance(back.items[0].model, CartesianProMP)
     assert isinstance(back.items[1].model, ProMP)
-    # the mean passes near every displaced demonstration (1 cm apart): its start is the mean's
-    P, _ = back.items[0].model.mean(np.array([0.0]))
-    np.testing.assert_allclose(P[0], demos[1].position[0], atol=2e-3)
+    # the mean start is the mean of the demonstrations' reconstructed starts (a translation
+    # family: demos[1]'s start), within the worst reconstruction error at z = 0
+    from imitate.dmp import promp_basis
+
+    model = back.items[0].model
+    P, _ = model.mean(np.array([0.0]))
+    phi0 = promp_basis(np.array([0.0]), model.n_basis)[0]
+    W = model.weights_.reshape(len(demos), 6, model.n_basis)
+    recon = np.array([[phi0 @ W[k, j] for j in range(3)] for k in range(len(demos))])
+    worst = max(np.linalg.norm(recon[k] - d.position[0]) for k, d in enumerate(demos))
+    np.testing.assert_allclose(P[0], recon.mean(axis=0), atol=1e-12)
+    assert np.linalg.norm(P[0] - demos[1].position[0]) <= worst + 1e-12
 
 
 def test_refusals_exit_2_without_output(imitate, family, demo_log, tmp_path):

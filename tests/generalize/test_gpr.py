@@ -53,3 +53,16 @@ def test_deterministic_and_through_the_predictor() -> None:
     np.testing.assert_array_equal(a, b)
     assert Predictor("gpr").fit(X, P).predict_std(X[:3]).shape == (3, 3)
     assert Predictor("lwr").fit(X, P).predict_std(X[:3]) is None
+
+
+def test_spread_is_the_posterior_of_the_mean() -> None:
+    """predict_std is scikit-learn's predictive standard deviation without the white-noise
+    term: sqrt(std^2 - s_n^2), times the column's spread."""
+    X, P = _data(25, 0.05)
+    g = GPR(np.ones(2)).fit(X, P[:, :1])
+    Xq = np.array([[0.1, -0.2], [2.0, 2.0]])
+    _, std = g.gp_.predict(g._inputs(Xq), return_std=True)
+    noise = g.gp_.kernel_.k2.noise_level
+    expect = np.sqrt(np.asarray(std).reshape(-1) ** 2 - noise) * P[:, 0].std()
+    np.testing.assert_allclose(g.predict_std(Xq)[:, 0], expect, rtol=1e-9)
+

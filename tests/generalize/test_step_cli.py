@@ -205,3 +205,22 @@ def test_absolute_goal_keeps_a_segments_goal_in_place(tmp_path: Path) -> None:
     with pytest.raises(InputError, match="absolute-goal needs a task parameter with a position"):
         run_step("generalize", fits, tmp_path / "bad.mcap",
                  {**base, "task": "config", "task_values": [[0.0]] * 4, "absolute_goal": ["lift"]})
+
+
+def test_a_library_of_three_compares_what_can_be_compared(logs, tmp_path):
+    """With 3 demonstrations each leave-one-out fit has 2: promp (which needs 3) is n/a, the
+    other methods are compared, and the run succeeds (no traceback)."""
+    out = tmp_path / "g3.mcap"
+    inputs = [p for run in RUNS[:3] for p in logs[run]]
+    line = run_step("generalize", inputs, out, {"queries": [[0.5, -0.77, 0.19]],
+                                                "method": "gpr"})
+    assert "promp n/a/n/a" in line
+    loo = LogReader(out).provenance.info["loo"]
+    assert loo["promp"]["path_error_m"] is None
+    assert all(loo[m]["path_error_m"] > 0 for m in ("nearest", "mean")), line
+    import imitate
+    from imitate.stages.evaluate import evaluate_results
+
+    ev = evaluate_results({"generalize:00": imitate.load(out)})
+    rows = next(s for s in ev.sections if s.title.startswith("Generalization")).table[1]
+    assert next(r for r in rows if r[0] == "promp")[1] == "n/a"
