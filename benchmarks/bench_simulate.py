@@ -154,7 +154,7 @@ def main(argv: list[str]) -> None:
         t0 = time.perf_counter()
         r = simulate(prims, SimulateParams())
         wall = time.perf_counter() - t0
-        loop.append(r.timing["real_time_factor"])
+        loop.append(r.timing["loop_real_time_factor"])
         total.append(r.info["sim_time_s"] / wall)
         assert metrics is None or metrics == r.metrics, "not deterministic"
         metrics = r.metrics

@@ -21,9 +21,9 @@ constraint of the single fits is linear too, and the mean of the constrained sol
 solution under the mean constraint.)  Start, goal, start velocity and duration are the
 demonstrations' means (orientations: the chordal L2 mean of the start and of the goal
 quaternions, :meth:`scipy.spatial.transform.Rotation.mean`); the per-demonstration weights are
-kept (``demo_weights_``, not written to a log) so their spread is at hand.  For ``ijspeert2013`` the forcing is scaled
-by ``(g - y0)``, different in every demonstration, and the mean of the weights is only an
-approximation of the joint fit (stated, not hidden).
+kept (``demo_weights_``, not written to a log) so their spread is at hand.  For
+``ijspeert2013`` the forcing is scaled by ``(g - y0)``, different in every demonstration, and
+the mean of the weights is only an approximation of the joint fit (stated, not hidden).
 
 This is the "mean of per-demonstration weights" family model of ProMPs (Paraschos et al. 2013)
 restricted to its mean, inside a DMP: it rolls out, generalizes and simulates like any DMP.

@@ -141,6 +141,7 @@ DEMO_TOPICS = {"/demo/path": {"visible": True}, "/demo/markers": {"visible": Tru
                "/demo/pose": _arrow(HUMAN), "/demo/object/pose": _axis(0.06)}
 FIT_TOPICS = {"/dmp/rollout/pose": _arrow(DMP), "/dmp/rollout/path": {"visible": True}}
 SIM_TOPICS = {"/sim/robot/markers": {"visible": True}, "/sim/path": {"visible": True},
+              "/sim/human/path": {"visible": True},
               "/sim/ee_target": _arrow(DMP), "/sim/ee_pose": _axis(0.08, visible=False),
               "/sim/object/pose": _axis(0.08, visible=False)}
 EFFORT = "/sim/joint_states.effort"

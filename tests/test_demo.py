@@ -5,6 +5,8 @@ from __future__ import annotations
 import tomllib
 from pathlib import Path
 
+import pytest
+
 from imitate.pipeline.config import load_graph
 from imitate.pipeline.log import LogReader
 from imitate.pipeline.runner import run_graph
@@ -65,9 +67,13 @@ def test_reduced_demo_runs_end_to_end_and_then_is_cached(tmp_path: Path) -> None
     status = next(iter(ev.messages("/eval/metrics"))).msg.status
     names = {s.name for s in status}
     assert any(n.startswith("simulate") for n in names)
-    lifted = [float(kv.value) for s in status for kv in s.values
-              if kv.key == "simulation.lifted_height_m"]
-    assert lifted and min(lifted) >= 0.15
+    values = {kv.key: float(kv.value) for s in status if s.name.startswith("simulate")
+              for kv in s.values}
+    # the robot lifts the bottle as far as the (generalized, retargeted) person lifted it
+    assert values["simulation.success"] == 1.0
+    assert values["simulation.lifted_height_m"] == pytest.approx(
+        values["simulation.retargeted_lift_m"], abs=0.006)
+    assert values["simulation.fidelity_transport_mean_mm"] < 5.0
     assert (graph.out / "report" / "report.html").stat().st_size > 10_000
     again = run_graph(load_graph(cfg), jobs=1)
     assert {r.status for r in again} == {"cached"}

@@ -45,7 +45,9 @@ def command(source: str, output: str, gif: str | None, **options: object) -> Non
     """Execute the reach and transport primitives of DMP.mcap on a simulated Jaco arm-hand.
 
     The reach goes from the gripper's initial pose to a side grasp at the bottle's mid-height,
-    the hand closes, the transport lifts the grasp pose by --lift-height; differential IK gives
+    the hand closes, and the transport follows the person's hand after the grasp (its
+    displacement and orientation change, retargeted into the robot's workspace; --transport
+    lift: straight up by --lift-height instead); differential IK gives
     the joint reference, computed-torque control tau = M(q)(qdd + Kp e + Kd ed) + bias drives
     the plant. A bottle out of reach is an error (exit 2) before anything moves.
     --obstacle X,Y,Z,R (repeatable) places a sphere in the scene; the reach goes around it

@@ -30,6 +30,7 @@ from imitate.stages.errors import InputError
 from imitate.stages.evaluate import (
     EvaluateParams,
     Evaluation,
+    Generalized,
     Metric,
     Reproduction,
     Simulation,
@@ -62,28 +63,18 @@ def _item_name(path: Path, reader: LogReader) -> str:
 
 
 def _simulation(name: str, reader: LogReader) -> Simulation:
-    ee, tgt, obj = (reader.poses(t) for t in ("/sim/ee_pose", "/sim/ee_target",
-                                             "/sim/object/pose"))
-    gripper = reader.scalars("/sim/gripper")[1] if "/sim/gripper" in reader.topics else None
-    qd = None
-    if "/sim/joint_states" in reader.topics:
-        qd = reader.joint_states("/sim/joint_states").velocity
-    logged: dict[str, float] = {}
-    if "/sim/metrics" in reader.topics:  # the summary (latched: the last message counts)
-        for m in reader.messages("/sim/metrics"):
-            logged = {}
-            for status in m.msg.status:
-                for kv in status.values:
-                    try:
-                        logged[kv.key] = float(kv.value)
-                    except ValueError:
-                        continue
-    frames = []
+    """The episode read back (``steps.simulate.read``: its record, info and logged metrics) and
+    its camera frames with their times from the episode's start."""
+    from imitate.pipeline.steps import simulate as sim_step
+
+    result = sim_step.read(reader, links=False)
+    frames, times = [], []
     if "/sim/camera/image" in reader.topics:
-        frames = [bytes(m.msg.data) for m in reader.messages("/sim/camera/image")]
-    t = (ee.t_ns - ee.t_ns[0]) / 1e9  # from the episode's start (its log time is the epoch)
-    return Simulation(name, t, ee.position, ee.orientation, tgt.position,
-                      tgt.orientation, obj.position, gripper, qd, logged, frames)
+        t0 = int(reader.joint_states("/sim/joint_states").t_ns[0])
+        for m in reader.messages("/sim/camera/image"):
+            frames.append(bytes(m.msg.data))
+            times.append((int(m.log_time_ns) - t0) / 1e9)
+    return Simulation(name, result, frames, times)
 
 
 def _rollout(name: str, reader: LogReader, demos_by_sha: dict[str, Any]) -> Reproduction:
@@ -100,6 +91,33 @@ def _rollout(name: str, reader: LogReader, demos_by_sha: dict[str, Any]) -> Repr
             demo = demo.slice(lo, hi)
     t = (ps.t_ns - ps.t_ns[0]) / 1e9
     return Reproduction(name, demo, t, ps.position, ps.orientation)
+
+
+def _generalized(name: str, reader: LogReader, by_sha: dict[str, Any],
+                 names_by_sha: dict[str, str]) -> Generalized | None:
+    """A generalize log's query, rollout and library (``stages.evaluate._library``): the
+    query from its parameters, the library's task parameters from ``/lwr/model``, its
+    demonstrations among the inputs by sha256."""
+    prov = reader.provenance
+    if prov is None or prov.stage != "generalize" or "/dmp/rollout/pose" not in reader.topics:
+        return None
+    params = prov.params or {}
+    queries = params.get("queries") or []
+    query = np.asarray(queries[0], float) if queries else np.full(3, np.nan)
+    points, frame = np.zeros((0, 3)), ""
+    for m in reader.messages("/lwr/model"):
+        msg = m.msg
+        if msg.group == "pose" and msg.n_demos:
+            points = np.asarray(msg.task_parameters, float).reshape(int(msg.n_demos), -1)
+            frame = str(msg.header.frame_id)
+            break
+    ps = reader.poses("/dmp/rollout/pose")
+    demos = [names_by_sha[i["sha256"]] for i in prov.inputs
+             if i["sha256"] in names_by_sha and i["sha256"] in by_sha]
+    segments = list(prov.info.get("generalize", {}).get("segments", []) or
+                    params.get("segments", []) or [])
+    return Generalized(name, query, str(params.get("task", "")), (ps.t_ns - ps.t_ns[0]) / 1e9,
+                       ps.position, frame or ps.frame_id, points, demos, segments)
 
 
 def _inputs_line(stages: list[str]) -> str:
@@ -122,7 +140,8 @@ def collect(inputs: list[Path], digests: list[str]) -> dict[str, Any]:
         names.append(name if name not in names else f"{name}#{len(names) + 1}")
     demos: dict[str, Any] = {}
     by_sha: dict[str, Any] = {}
-    reproductions, simulations = [], []
+    names_by_sha: dict[str, str] = {}
+    reproductions, simulations, generalized = [], [], []
     generalization: dict[str, dict[str, float]] = {}
     by_segment: dict[str, dict[str, dict[str, float]]] = {}
     floor: dict[str, dict[str, float]] = {}
@@ -131,11 +150,15 @@ def collect(inputs: list[Path], digests: list[str]) -> dict[str, Any]:
             demo = read_demo(reader)
             demos[name] = demo
             by_sha[digest] = demo
+            names_by_sha[digest] = name
     for (_, reader), name in zip(readers, names, strict=True):
         if "/dmp/rollout/pose" in reader.topics:
             reproductions.append(_rollout(name, reader, by_sha))
         if "/sim/ee_pose" in reader.topics:
             simulations.append(_simulation(name, reader))
+        g = _generalized(name, reader, by_sha, names_by_sha)
+        if g is not None:
+            generalized.append(g)
         prov = reader.provenance
         loo = (prov.info.get("loo") if prov is not None else None) or {}
         if loo and not generalization:  # the first generalize log that has them, both tables
@@ -153,7 +176,8 @@ def collect(inputs: list[Path], digests: list[str]) -> dict[str, Any]:
     return {"demos": demos, "reproductions": reproductions, "simulations": simulations,
             "generalization": generalization or None,
             "generalization_by_segment": by_segment or None,
-            "generalization_floor": floor or None, "stages": stages}
+            "generalization_floor": floor or None, "generalized": generalized,
+            "stages": stages}
 
 
 def _value(v: Any) -> float:
@@ -202,6 +226,27 @@ def read(reader: LogReader) -> Evaluation:
     return Evaluation(metrics)
 
 
+def _log_links(inputs: list[Path], stages: list[str], folder: Path
+               ) -> list[tuple[str, str, str]]:
+    """(item, link relative to the report's folder, Foxglove layout file) per input: the same
+    bytes wherever the logs and the report are, as long as they are where they are to each
+    other (a pipeline's ``<out>/<stage>/`` and ``<out>/report/``)."""
+    from imitate.pipeline.foxglove import file_name, layout_for
+
+    names: list[str] = []
+    out = []
+    for path, stage in zip(inputs, stages, strict=True):
+        name = f"{stage}:{path.stem}"
+        names.append(name if name not in names else f"{name}#{len(names) + 1}")
+        href = Path(os.path.relpath(os.path.abspath(path), os.path.abspath(folder))).as_posix()
+        try:
+            layout = file_name(layout_for(stage))
+        except ValueError:  # a log no stage of imitate wrote
+            layout = file_name("layout")
+        out.append((names[-1], href, layout))
+    return out
+
+
 def run(inputs: list[Path], output: Path, params: EvaluateParams,
         provenance: Provenance) -> str:
     """Evaluate ``inputs``; write ``/eval/metrics`` to ``output`` and the report."""
@@ -211,7 +256,8 @@ def run(inputs: list[Path], output: Path, params: EvaluateParams,
     report = report_path(output, params)
     if report.parent.exists() and not report.parent.is_dir():
         raise InputError(os.fspath(report.parent), "the report folder is a file")
-    page = report_html(ev, params.title, _inputs_line(stages))
+    page = report_html(ev, params.title, _inputs_line(stages),
+                       _log_links(inputs, stages, report.parent))
     # the report first: if it cannot be written, no log claims a finished evaluation
     try:
         atomic_output(report, lambda p: p.write_text(page, encoding="utf-8"))

@@ -24,14 +24,23 @@ Reads the primitives (``/dmp/model``) with :mod:`pipeline.codecs.dmp`, calls
 - ``/sim/robot/markers`` (visualization_msgs/msg/MarkerArray, once at the start, frame-locked:
   the robot's, the table's, the bottle's and every obstacle's visual geometry from the MuJoCo
   model, each in its body's frame, so Foxglove draws the scene moving with ``/tf``),
-- ``/sim/path`` (MarkerArray, once: the DMP's end-effector target path as a line strip),
+- ``/sim/human/pose`` (PoseStamped, frame ``robot_base``): the person's hand path retargeted into
+  the robot's workspace, time-normalized onto the executed phases (``SimResult.human_position``:
+  what the imitation fidelity compares ``/sim/ee_pose`` with), so its plot lines up with the
+  executed one,
+- ``/sim/path`` (MarkerArray, once: the DMP's end-effector target path as a line strip) and
+  ``/sim/human/path`` (the same for the retargeted human path),
 - ``/sim/metrics`` (diagnostic_msgs/msg/DiagnosticArray: one status, the metrics as KeyValue),
-  latched: stamped at the start, so that a panel shows it wherever the scrubber is,
+  latched: stamped at the start, so that a panel shows it wherever the scrubber is; the metrics
+  are :func:`stages.simulate.episode_metrics` of the logged record, which evaluate recomputes
+  from this log to the same digits,
 - ``/sim/camera/image`` (sensor_msgs/msg/CompressedImage, JPEG, frame ``side_camera``) when
   ``render`` is set.
 
-Metrics and the planning decisions (taus, grasp pose) also go into the provenance ``info``.
-Wall-clock numbers (real-time factor) are only in the summary line, never in the file.
+Metrics and the planning decisions (taus, grasp pose, retargeting) also go into the provenance
+``info``. Wall-clock numbers are only in the summary line, never in the file: the stage's wall
+time (planning, physics, rendering and writing the log) next to the simulated episode's length,
+and the physics loop's own real-time factor, named as such.
 """
 
 from __future__ import annotations
@@ -81,6 +90,8 @@ def write_log(log: LogWriter, r: SimResult) -> None:
     log.write_poses("/sim/ee_pose", t, r.ee_position, r.ee_orientation, FRAME)
     log.write_poses("/sim/ee_target", t, r.target_position, r.target_orientation, FRAME)
     log.write_poses("/sim/object/pose", t, r.bottle_position, r.bottle_orientation, FRAME)
+    if r.human_position is not None:
+        log.write_poses("/sim/human/pose", t, r.human_position, r.human_orientation, FRAME)
     log.write_scalars("/sim/gripper", t, r.gripper, FRAME)
     log.write_scalars("/sim/contacts", t, np.asarray(r.contacts, float), FRAME)
     log.write_scalars("/sim/phase", t, np.asarray(r.phase, float), FRAME)
@@ -132,6 +143,9 @@ def _diagnostics(r: Any, t0: int) -> Any:
     values += [KV(key=k, value=repr(v)) for k, v in sorted(r.info.items())]
     msg = (f"{'lifted and held' if ok else 'FAILED'}: lifted {m['lifted_height_m']:.3f} m, "
            f"held {m['held_duration_s']:.2f} s, tracking RMS {m['tracking_rms_mm']:.2f} mm")
+    if "fidelity_transport_mean_mm" in m:
+        msg += (f", the person's lift {m['retargeted_lift_m']:.3f} m, transport "
+                f"{m['fidelity_transport_mean_mm']:.1f} mm (mean) from the person's path")
     if "obstacle_contacts" in m:
         msg += (f", {m['obstacle_contacts']:.0f} steps touching an obstacle, clearance "
                 f"{m['obstacle_clearance_m'] * 1e3:.1f} mm")
@@ -158,8 +172,8 @@ def _scene_markers(radius: float, height: float, obstacles: tuple[tuple[float, .
 
 def _write_scene(log: LogWriter, t: np.ndarray, r: Any) -> None:
     """``/tf_static`` and ``/tf`` (the scene's kinematic tree at the logged joint angles),
-    ``/sim/robot/markers`` (its visual geometry) and ``/sim/path`` (the DMP's path), the last
-    two once at ``t[0]``."""
+    ``/sim/robot/markers`` (its visual geometry), ``/sim/path`` (the DMP's path) and
+    ``/sim/human/path`` (the retargeted human path), the last three once at ``t[0]``."""
     from imitate.pipeline.codecs.markers import PALETTE, marker_array, path_marker
     from imitate.pipeline.codecs.robot_geometry import frame_tree
     from imitate.pipeline.codecs.tf_tree import write_tree
@@ -177,12 +191,16 @@ def _write_scene(log: LogWriter, t: np.ndarray, r: Any) -> None:
     path = marker_array([path_marker("dmp", 0, FRAME, r.target_position, PALETTE["dmp"],
                                      int(t[0]))])
     log.write("/sim/path", "visualization_msgs/msg/MarkerArray", path, int(t[0]))
+    if r.human_position is not None:
+        human = marker_array([path_marker("human", 0, FRAME, r.human_position,
+                                          PALETTE["human"], int(t[0]))])
+        log.write("/sim/human/path", "visualization_msgs/msg/MarkerArray", human, int(t[0]))
 
 
 #: what :func:`read` reads
 READ_TOPICS = ("/sim/joint_states", "/sim/ee_pose", "/sim/ee_target", "/sim/object/pose",
                "/sim/joint_trajectory", "/tf", "/tf_static", "/sim/gripper", "/sim/contacts",
-               "/sim/phase")
+               "/sim/phase", "/sim/human/pose")
 
 
 def _links(reader: LogReader) -> tuple[tuple[str, ...], np.ndarray | None, np.ndarray | None]:
@@ -204,19 +222,21 @@ def _links(reader: LogReader) -> tuple[tuple[str, ...], np.ndarray | None, np.nd
             np.stack([q for _, q in poses], axis=1))
 
 
-def read(reader: LogReader) -> SimResult:
+def read(reader: LogReader, links: bool = True) -> SimResult:
     """A simulate log back as a :class:`~imitate.stages.simulate.SimResult` (no camera frames:
     the log holds them as JPEG; ``timing`` is empty, wall-clock numbers are never logged).
     Times count from the first sample; the links are the robot's frames of the tf tree, their
-    poses in ``robot_base``."""
-    reader.prefetch([t for t in READ_TOPICS if t in reader.topics])  # one pass over the log
+    poses in ``robot_base`` (``links=False``: not read, for the metrics alone)."""
+    wanted = [t for t in READ_TOPICS if links or not t.startswith("/tf")]
+    reader.prefetch([t for t in wanted if t in reader.topics])  # one pass over the log
     js = reader.joint_states("/sim/joint_states")
     ee, tgt = reader.poses("/sim/ee_pose"), reader.poses("/sim/ee_target")
     obj = reader.poses("/sim/object/pose")
     traj = next(reader.messages(topics=["/sim/joint_trajectory"])).msg
     q_ref = np.array([pt.positions for pt in traj.points], dtype=float)
     qd_ref = np.array([pt.velocities for pt in traj.points], dtype=float)
-    link_names, link_p, link_q = _links(reader)
+    link_names, link_p, link_q = _links(reader) if links else ((), None, None)
+    human = reader.poses("/sim/human/pose") if "/sim/human/pose" in reader.topics else None
     prov = reader.provenance
     info = dict(prov.info.get("simulate", {})) if prov is not None else {}
     metrics = info.pop("metrics", {})
@@ -233,16 +253,20 @@ def read(reader: LogReader) -> SimResult:
         contacts=scalars("/sim/contacts").astype(int),
         phase=scalars("/sim/phase").astype(int), q_ref=q_ref, qd_ref=qd_ref, metrics=metrics,
         timing={}, info=info, link_names=link_names, link_position=link_p,
-        link_orientation=link_q)
+        link_orientation=link_q, human_position=None if human is None else human.position,
+        human_orientation=None if human is None else human.orientation)
 
 
 def run(inputs: list[Path], output: Path, params: SimulateParams,
         provenance: Provenance) -> str:
     """Simulate the primitives of the one input log into ``output``; returns the summary line."""
+    import time
+
     from imitate.stages.simulate import simulate
 
     if len(inputs) != 1:
         raise InputError(None, f"simulate takes one DMP log, not {len(inputs)}")
+    t0 = time.perf_counter()
     primitives = read_primitives(inputs[0])
     try:
         r = simulate(primitives, params)
@@ -250,11 +274,25 @@ def run(inputs: list[Path], output: Path, params: SimulateParams,
         raise InputError(exc.path or str(inputs[0]), exc.message) from None
     with LogWriter(output, provenance) as log:
         write(log, r)
+    wall = time.perf_counter() - t0
+    return summary(Path(inputs[0]).name, r, wall) + f" -> {output}"
+
+
+def summary(name: str, r: SimResult, wall: float) -> str:
+    """The summary line: the verdict, the lift against the person's, the fidelity and the
+    tracking; the episode's length against the wall time it took (``wall``, s: reading,
+    planning, physics, rendering, writing), and the physics loop's own real-time factor."""
     m = r.metrics
     verdict = "lifted and held" if m["success"] == 1.0 else "FAILED to lift and hold"
+    human = (f" of the person's {m['retargeted_lift_m']:.3f} m" if "retargeted_lift_m" in m
+             else "")
+    fid = (f", transport {m['fidelity_transport_mean_mm']:.1f} mm from the person's path"
+           if "fidelity_transport_mean_mm" in m else "")
     obstacles = (f", {m['obstacle_contacts']:.0f} steps touching an obstacle (clearance "
                  f"{m['obstacle_clearance_m'] * 1e3:.0f} mm)" if "obstacle_contacts" in m else "")
-    return (f"simulate: {Path(inputs[0]).name}: {verdict} (lifted {m['lifted_height_m']:.3f} m, "
-            f"held {m['held_duration_s']:.2f} s, tracking RMS {m['tracking_rms_mm']:.2f} mm, "
-            f"{m['tracking_rms_deg']:.2f} deg{obstacles}), {r.info['sim_time_s']:.2f} s "
-            f"simulated at {r.timing['real_time_factor']:.0f}x real time -> {output}")
+    loop = r.timing.get("loop_real_time_factor")
+    factor = f", physics loop {loop:.0f}x real time" if loop else ""
+    return (f"simulate: {name}: {verdict} (lifted {m['lifted_height_m']:.3f} m{human}, "
+            f"held {m['held_duration_s']:.2f} s{fid}, tracking RMS "
+            f"{m['tracking_rms_mm']:.2f} mm, {m['tracking_rms_deg']:.2f} deg{obstacles}); "
+            f"{r.info['sim_time_s']:.2f} s episode in {wall:.2f} s wall time{factor}")

@@ -16,17 +16,19 @@ import numpy as np
 
 from imitate.stages.demonstration import Demonstration
 from imitate.stages.evaluate import _generalization as gen
+from imitate.stages.evaluate import _library, _simulations
 from imitate.stages.evaluate._items import (
-    LIFT_HOLD,
     Reproduction,
     Simulation,
     demo_metrics,
     reproduction_metrics,
     simulation_metrics,
 )
+from imitate.stages.evaluate._library import Generalized
 from imitate.stages.evaluate._params import DETAILS, EvaluateParams
-from imitate.stages.evaluate._report import Section, gif_from_jpegs, render_html
+from imitate.stages.evaluate._report import Section, render_html
 from imitate.stages.evaluate._results import evaluate_results
+from imitate.stages.evaluate._simulations import verdict
 from imitate.stages.evaluate._table import THRESHOLDS, Metric, metrics_from
 from imitate.stages.evaluate._table import num as _num
 
@@ -35,6 +37,7 @@ __all__ = [
     "THRESHOLDS",
     "EvaluateParams",
     "Evaluation",
+    "Generalized",
     "Metric",
     "Reproduction",
     "Section",
@@ -68,6 +71,7 @@ def evaluate(
     extra: Sequence[Metric] = (),
     figures: bool = True,
     details: str = "worst",
+    generalized: Sequence[Generalized] = (),
 ) -> Evaluation:
     """Measure everything given.
 
@@ -96,7 +100,12 @@ def evaluate(
         Detail plots (per axis, speed, orientation error) of which reproductions with a
         demonstration: the one with the largest position error (default; the overview table and
         error plot cover every one), or all of them (folded but the worst). Reproductions
-        without a demonstration (generalized DMPs) always get theirs.
+        without a demonstration get theirs, unless they are among ``generalized``.
+    generalized : sequence of Generalized
+        Generalized rollouts with their queries and library (``_library``): one section with
+        the library's demonstrations, the queries and the rollouts in one plot, and a table;
+        their reproductions are measured (duration, smoothness) but not tabled as
+        reproductions (they have no demonstration to be compared with).
     """
     if details not in DETAILS:
         raise ValueError(f"details must be one of {', '.join(DETAILS)}, not {details!r}")
@@ -118,30 +127,29 @@ def evaluate(
                     [("image/png", fig.demo_paths([n for n, _ in group],
                                                   [p for _, p in group]))]))
     rep_rows = []
+    shown = {g.name for g in generalized}
     for rep in reproductions:
         values = reproduction_metrics(rep)
         rows = metrics_from(rep.name, "reproduction", values)
         ev.metrics += rows
-        rep_rows.append((rep, values, rows))
+        if rep.name not in shown:
+            rep_rows.append((rep, values, rows))
     if rep_rows:
         _reproductions(ev, rep_rows, figures, details == "all")
     if generalization:
         _generalization(ev, generalization, figures, generalization_by_segment or {},
                         generalization_floor or {})
+    if generalized:
+        ev.sections.append(_library.section(generalized, demos, figures))
     sim_rows = []
     for sim in simulations:
         rows = metrics_from(sim.name, "simulation", simulation_metrics(sim))
         ev.metrics += rows
         sim_rows.append((sim, rows))
     if sim_rows:
-        _simulations(ev, sim_rows, figures)
+        ev.sections += _simulations.sections(sim_rows, figures)
     ev.metrics += list(extra)
     return ev
-
-
-def _verdict(rows: Sequence[Metric]) -> str:
-    judged = [m.passed for m in rows if m.passed is not None]
-    return "" if not judged else "pass" if all(judged) else "FAIL"
 
 
 def _reproductions(ev: Evaluation, items: list, figures: bool, every: bool) -> None:
@@ -153,7 +161,7 @@ def _reproductions(ev: Evaluation, items: list, figures: bool, every: bool) -> N
     table = [[rep.name, _num(v.get("position_rmse_m"), 1e3, 3),
               _num(v.get("position_max_m"), 1e3, 3), _num(v.get("orientation_rmse_deg"), 1, 3),
               _num(v.get("goal_error_m"), 1e3, 3), _num(v.get("duration_ratio"), 1, 3),
-              _num(v.get("ldlj_gain")), _verdict(rows)] for rep, v, rows in items]
+              _num(v.get("ldlj_gain")), verdict(rows)] for rep, v, rows in items]
     paired = [i for i, (rep, _, _) in enumerate(items)
               if rep.demo is not None and rep.demo.position is not None]
 
@@ -183,38 +191,8 @@ def _reproductions(ev: Evaluation, items: list, figures: bool, every: bool) -> N
         title = f"Reproduction: {rep.name}" + (" (largest position error)"
                                               if i == worst and len(paired) > 1 else "")
         folded = i in paired and i != worst
-        ev.sections.append(Section(title, "", images, collapsed=folded, contents=not folded))
-
-
-def _simulations(ev: Evaluation, items: list, figures: bool) -> None:
-    """One overview table; the detail plots of the first simulation (the rendered one in a
-    pipeline) open, the others collapsed when there are more than three."""
-    def value(rows: Sequence[Metric], name: str) -> float | None:
-        return next((m.value for m in rows if m.name == f"simulation.{name}"), None)
-
-    header = ["simulation", "lifted (m)", "held at end",
-              f"held >= {LIFT_HOLD:g} m above its start at the end (s)", "slip (mm)",
-              "tracking RMS (mm)", "max joint speed / limit", "result"]
-    table = [[sim.name, _num(value(rows, "lifted_height_m"), 1, 3),
-              "yes" if value(rows, "held_at_end") == 1.0 else "no",
-              _num(value(rows, "held_duration_s")), _num(value(rows, "slip_mm"), 1, 1),
-              _num(value(rows, "tracking_rms_mm")), _num(value(rows, "max_joint_speed_ratio")),
-              _verdict(rows)] for sim, rows in items]
-    ev.sections.append(Section("Simulations", f"{len(items)} simulated execution(s) on the "
-                               "Jaco arm-hand, driven by joint torques.", table=(header, table)))
-    if not figures:
-        return
-    from imitate.stages.evaluate import _figures as fig  # matplotlib, only to draw
-
-    fold = len(items) > 3
-    for i, (sim, _) in enumerate(items):
-        images = [("image/png", fig.simulation_plot(sim))]
-        if sim.frames:
-            images.append(("image/gif", gif_from_jpegs(sim.frames)))
-            step = max(1, len(sim.frames) // 4)
-            images += [("image/jpeg", f) for f in sim.frames[::step][:4]]
-        ev.sections.append(Section(f"Simulation: {sim.name}", "", images,
-                                   collapsed=fold and i > 0, contents=not fold or i == 0))
+        ev.sections.append(Section(title, "", images, collapsed=folded, contents=not folded,
+                                   item=rep.name))
 
 
 def headline(metrics: Sequence[Metric]) -> list[tuple[str, str]]:
@@ -241,10 +219,22 @@ def headline(metrics: Sequence[Metric]) -> list[tuple[str, str]]:
                  else "")
         cards.append((pg(best), f"LOO path / goal error, {best} (nearest {pg('nearest')}"
                       f"{floor})"))
-    held = values("simulation.held_at_end")
+    held = values("simulation.success")
     if held:
         cards.append((f"{sum(v == 1.0 for v in held)}/{len(held)}",
                       "simulations lifted and held"))
+    lifted, person = values("simulation.lifted_height_m"), values("simulation.retargeted_lift_m")
+    if lifted and len(person) == len(lifted):
+        def span(v: list[float]) -> str:
+            return f"{min(v):.2f}" if max(v) - min(v) < 0.005 else f"{min(v):.2f}-{max(v):.2f}"
+
+        cards.append((f"{span(lifted)} m", f"lifted, as the person lifted {span(person)} m "
+                      "(retargeted)"))
+    fid = [v for v in values("simulation.fidelity_transport_mean_mm") if v == v]
+    worst = [v for v in values("simulation.fidelity_transport_max_mm") if v == v]
+    if fid and worst:
+        cards.append((f"{float(np.mean(fid)):.1f} mm",
+                      f"transport from the person's path, mean (max {max(worst):.1f} mm)"))
     return cards
 
 
@@ -267,6 +257,8 @@ def _generalization(ev: Evaluation, table: Mapping[str, Mapping[str, float]], fi
             {k.replace("_error_m", " error (mm)"): v for k, v in groups.items()}, "error (mm)")))
 
 
-def report_html(ev: Evaluation, title: str = "imitate report", subtitle: str = "") -> str:
-    """The report page (see :mod:`stages.evaluate._report`)."""
-    return render_html(title, subtitle, ev.sections, ev.metrics, headline(ev.metrics))
+def report_html(ev: Evaluation, title: str = "imitate report", subtitle: str = "",
+                logs: Sequence[tuple[str, str, str]] = ()) -> str:
+    """The report page (see :mod:`stages.evaluate._report`); ``logs``: (item, link to its
+    MCAP relative to the report, the Foxglove layout that shows it) per input log."""
+    return render_html(title, subtitle, ev.sections, ev.metrics, headline(ev.metrics), logs)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 from collections.abc import Sequence
+from typing import Any
 
 import matplotlib
 
@@ -22,6 +23,8 @@ from imitate.stages.evaluate._metrics import (
 )
 
 DEMO, REPRO = "#1f77b4", "#d62728"
+#: the project's colours (as the Foxglove markers draw them: pipeline.codecs.markers.PALETTE)
+HUMAN, DMP_REF, ROBOT, OBJECT = "#ff800d", "#9466bd", "#17a89e", "#3380d9"
 
 
 def png(fig: plt.Figure) -> bytes:
@@ -109,16 +112,24 @@ def orientation_error(rep: Reproduction) -> bytes | None:
 
 
 def simulation_plot(sim: Simulation) -> bytes:
-    """Bottle height, gripper closure and tracking error over time."""
+    """Bottle height against the person's (retargeted) hand rise, gripper closure and
+    tracking error over time."""
+    r = sim.result
     fig, axes = plt.subplots(1, 3, figsize=(11, 2.8), layout="constrained")
-    t = sim.t - sim.t[0]
-    axes[0].plot(t, sim.object_position[:, 2] - sim.object_position[0, 2], color="C2")
-    axes[0].axhline(0.15, color="k", ls=":", lw=1)
-    axes[0].set_ylabel("bottle height gain (m)")
-    if sim.gripper is not None:
-        axes[1].plot(t, sim.gripper, color="C4")
+    t = r.t - r.t[0]
+    axes[0].plot(t, r.bottle_position[:, 2] - r.bottle_position[0, 2], color=OBJECT,
+                 label="bottle")
+    if r.human_position is not None:
+        k = np.flatnonzero(r.phase == r.phases.index("transport"))
+        z0 = r.human_position[max(int(k[0]) - 1, 0), 2] if k.size else r.human_position[0, 2]
+        rise = np.where(t >= t[k[0]] if k.size else False, r.human_position[:, 2] - z0, 0.0)
+        axes[0].plot(t, rise, color=HUMAN, ls="--", label="the person's hand (retargeted)")
+        axes[0].legend(fontsize=7)
+    axes[0].set_ylabel("height gain (m)")
+    if r.gripper is not None:
+        axes[1].plot(t, r.gripper, color="C4")
     axes[1].set_ylabel("gripper closure")
-    err = np.linalg.norm(sim.ee_position - sim.target_position, axis=1) * 1000
+    err = np.linalg.norm(r.ee_position - r.target_position, axis=1) * 1000
     axes[2].plot(t, err, color=REPRO)
     axes[2].set_ylabel("tracking error (mm)")
     for ax in axes:
@@ -158,3 +169,107 @@ def demo_paths(names: Sequence[str], paths: Sequence[np.ndarray]) -> bytes:
     fig.suptitle("demonstrations: hand paths", fontsize=10)
     return png(fig)
 
+
+
+
+def _bottle_outline(ax2d: plt.Axes, centre: np.ndarray, radius: float, height: float,
+                    view: str) -> None:
+    """The bottle as it stood: a circle from above, a rectangle from the side."""
+    from matplotlib.patches import Circle, Rectangle
+
+    if view == "top":
+        ax2d.add_patch(Circle((centre[0], centre[1]), radius, fill=False, color=OBJECT, lw=1.2))
+    else:
+        ax2d.add_patch(Rectangle((centre[0] - radius, centre[2] - height / 2), 2 * radius,
+                                 height, fill=False, color=OBJECT, lw=1.2))
+
+
+def simulation_paths(sim: Simulation) -> bytes:
+    """The story of one simulation: the person's hand path retargeted into the robot's frame,
+    the DMP's reference and the executed grip-site path, with the bottle where it stood, its
+    path, the grasp point and where the transport ends; in 3-D, from above and from the side."""
+    r = sim.result
+    fig = plt.figure(figsize=(13, 4.6), layout="constrained")
+    ax3 = fig.add_subplot(1, 3, 1, projection="3d")
+    top, side = fig.add_subplot(1, 3, 2), fig.add_subplot(1, 3, 3)
+    lines = [("the person's hand (retargeted)", r.human_position, HUMAN, "--", 2.0),
+             ("DMP reference", r.target_position, DMP_REF, "-", 1.4),
+             ("executed (grip site)", r.ee_position, ROBOT, "-", 1.0),
+             ("bottle (centre)", r.bottle_position, OBJECT, ":", 1.0)]
+    for label, P, color, ls, lw in lines:
+        if P is None:
+            continue
+        ax3.plot(*P.T, color=color, ls=ls, lw=lw, label=label)
+        top.plot(P[:, 0], P[:, 1], color=color, ls=ls, lw=lw)
+        side.plot(P[:, 0], P[:, 2], color=color, ls=ls, lw=lw)
+    radius = float(r.info.get("bottle_radius", 0.0325))
+    height = float(r.info.get("bottle_height", 0.2))
+    start = r.bottle_position[0]
+    _bottle_outline(top, start, radius, height, "top")
+    _bottle_outline(side, start, radius, height, "side")
+    u = np.linspace(0, 2 * np.pi, 25)
+    for z in (start[2] - height / 2, start[2] + height / 2):
+        ax3.plot(start[0] + radius * np.cos(u), start[1] + radius * np.sin(u), z + 0 * u,
+                 color=OBJECT, lw=0.8)
+    marks = [("grasp point", r.info.get("grasp_position"), "X"),
+             ("transport's end", r.info.get("transport_goal_position"), "s")]
+    for label, point, marker in marks:
+        if point is None:
+            continue
+        p = np.asarray(point, float)
+        ax3.scatter(*p, color="k", marker=marker, s=30, label=label)
+        top.scatter(p[0], p[1], color="k", marker=marker, s=30)
+        side.scatter(p[0], p[2], color="k", marker=marker, s=30)
+    _label_views(ax3, top, side)
+    ax3.set_title("3-D", fontsize=9)
+    fig.legend(*ax3.get_legend_handles_labels(), loc="outside lower center", ncol=6,
+               fontsize=8, frameon=False)
+    fig.suptitle(f"{sim.name}: the person's hand, the DMP and the robot (frame robot_base)",
+                 fontsize=10)
+    return png(fig)
+
+
+def _label_views(ax3: Any, top: Any, side: Any) -> None:
+    """Axis labels of a 3-D view and its top (x, y) and side (x, z) views, equal aspect."""
+    for ax, (a, b), title in ((top, "xy", "from above"), (side, "xz", "from the side")):
+        ax.set_xlabel(f"{a} (m)")
+        ax.set_ylabel(f"{b} (m)")
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_title(title, fontsize=9)
+    ax3.set_xlabel("x (m)")
+    ax3.set_ylabel("y (m)")
+    ax3.set_zlabel("z (m)")
+
+
+def library_plot(library: Sequence[tuple[str, np.ndarray]], task_points: np.ndarray,
+                 queries: Sequence[tuple[str, np.ndarray, np.ndarray]], frame: str) -> bytes:
+    """Generalization: the library's demonstrations (thin), the task parameter each was
+    recorded at (dots), each query (a star) and the rollout generalized to it (thick, the
+    query's colour); from above, from the side and in 3-D, in the library's frame."""
+    fig = plt.figure(figsize=(13, 4.2), layout="constrained")
+    ax3 = fig.add_subplot(1, 3, 1, projection="3d")
+    top, side = fig.add_subplot(1, 3, 2), fig.add_subplot(1, 3, 3)
+    for i, (_, P) in enumerate(library):
+        label = "demonstrations" if i == 0 else None
+        ax3.plot(*P.T, color="0.65", lw=0.8, label=label)
+        top.plot(P[:, 0], P[:, 1], color="0.65", lw=0.8)
+        side.plot(P[:, 0], P[:, 2], color="0.65", lw=0.8)
+    if len(task_points):
+        X = np.asarray(task_points, float)
+        ax3.scatter(*X[:, :3].T, color="0.3", s=12, label="their task parameters")
+        top.scatter(X[:, 0], X[:, 1], color="0.3", s=12)
+        side.scatter(X[:, 0], X[:, 2], color="0.3", s=12)
+    for k, (name, q, P) in enumerate(queries):
+        color = f"C{(k + 3) % 10}"
+        ax3.plot(*P.T, color=color, lw=2.0, label=f"{name}: generalized")
+        ax3.scatter(*q[:3], color=color, marker="*", s=120, edgecolor="k", linewidth=0.5)
+        top.plot(P[:, 0], P[:, 1], color=color, lw=2.0)
+        top.scatter(q[0], q[1], color=color, marker="*", s=120, edgecolor="k", linewidth=0.5)
+        side.plot(P[:, 0], P[:, 2], color=color, lw=2.0)
+        side.scatter(q[0], q[2], color=color, marker="*", s=120, edgecolor="k", linewidth=0.5)
+    _label_views(ax3, top, side)
+    fig.legend(*ax3.get_legend_handles_labels(), loc="outside lower center", ncol=6,
+               fontsize=8, frameon=False)
+    fig.suptitle(f"generalization: the library, the queries (stars) and the generalized "
+                 f"rollouts (frame {frame})", fontsize=10)
+    return png(fig)

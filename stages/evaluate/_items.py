@@ -6,11 +6,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from imitate.stages.demonstration import Demonstration
 from imitate.stages.evaluate._metrics import (
-    angle_between,
     compare_paths,
     log_dimensionless_jerk,
     path_length,
@@ -31,19 +29,19 @@ class Reproduction:
 
 @dataclass
 class Simulation:
-    """The simulate topics as arrays (100 Hz), plus the metrics the simulation logged."""
+    """A simulated episode and its rendered keyframes.
+
+    ``result`` is a :class:`~imitate.stages.simulate.SimResult`: the simulation's own, or one
+    read back from its simulate log (``pipeline.steps.simulate.read``); its metrics are
+    computed from it by the simulate stage's :func:`~imitate.stages.simulate.episode_metrics`,
+    the one definition both stages use. ``frames`` are JPEG bytes at ``frame_times`` (s from the
+    episode's start), when it was rendered.
+    """
 
     name: str
-    t: np.ndarray
-    ee_position: np.ndarray
-    ee_orientation: np.ndarray
-    target_position: np.ndarray
-    target_orientation: np.ndarray
-    object_position: np.ndarray
-    gripper: np.ndarray | None = None
-    joint_velocity: np.ndarray | None = None
-    logged: dict[str, float] = field(default_factory=dict)
-    frames: list[bytes] = field(default_factory=list)  # JPEG keyframes, if rendered
+    result: Any
+    frames: list[bytes] = field(default_factory=list)
+    frame_times: list[float] = field(default_factory=list)
 
 
 def demo_metrics(demo: Demonstration) -> dict[str, float]:
@@ -74,56 +72,20 @@ def reproduction_metrics(rep: Reproduction) -> dict[str, float]:
 
 
 #: what a simulation with obstacles logs: recorded steps with a robot-obstacle contact, and the
-#: hand's smallest distance to an obstacle's surface (m)
+#: hand's smallest distance to an obstacle's surface (m); computed by the simulation from the
+#: per-step contacts, which the record does not hold
 OBSTACLE_METRICS = ("obstacle_contacts", "obstacle_clearance_m")
 
-#: height (m) above its start the bottle must be held at (``simulation_metrics``)
-LIFT_HOLD = 0.15
 
+def simulation_metrics(sim: Simulation) -> dict[str, float]:
+    """Every metric of a simulated episode: :func:`imitate.stages.simulate.episode_metrics` of
+    its record (lifted height, held time, slip, tracking, joint speeds, imitation fidelity:
+    the definitions are there), and with obstacles what the simulation logged
+    (:data:`OBSTACLE_METRICS`)."""
+    from imitate.stages.simulate import episode_metrics  # numpy/scipy only: no simulator
 
-def simulation_metrics(sim: Simulation, lift_hold: float = LIFT_HOLD, max_slip: float = 0.02
-                       ) -> dict[str, Any]:
-    """Lifted height, held duration, tracking error and slip, computed from the logged states.
-
-    - lifted height: bottle height at the end minus at the start (m);
-    - held at end: 1 when the bottle ends at least ``lift_hold`` above its start and has moved
-      less than ``max_slip`` in the gripper's frame since it left the table, else 0; held
-      duration: time at the end the bottle stays above ``lift_hold`` (s);
-    - tracking: RMS and max of ||ee - target|| (mm) and of the orientation error (deg);
-    - in-hand slip: how far the bottle moves in the gripper's frame, ``R_ee^T (p_obj - p_ee)``,
-      from the moment it leaves the table (1 cm up) to the end (mm);
-    - with obstacles, what the simulation logged (:data:`OBSTACLE_METRICS`): steps in contact
-      with an obstacle and the hand's clearance from it (m).
-    """
-    z = sim.object_position[:, 2] - sim.object_position[0, 2]
-    d_track = np.linalg.norm(sim.ee_position - sim.target_position, axis=1) * 1000.0
-    ang = np.degrees(angle_between(sim.target_orientation, sim.ee_orientation))
-    above = z >= lift_hold
-    held = 0.0
-    if above[-1]:
-        first = len(above) - int(np.argmin(above[::-1])) if not above.all() else 0
-        held = float(sim.t[-1] - sim.t[first])
-    lifting = np.flatnonzero(z > 0.01)
-    slip = float("nan")
-    if lifting.size:
-        k = lifting[0]
-        rel = Rotation.from_quat(sim.ee_orientation[k:]).inv().apply(
-            sim.object_position[k:] - sim.ee_position[k:])
-        slip = float(np.linalg.norm(rel - rel[0], axis=1).max() * 1000.0)
-    out = {
-        "lifted_height_m": float(z[-1]),
-        "max_height_m": float(z.max()),
-        "held_at_end": float(bool(above[-1] and slip < max_slip * 1000.0)),
-        "held_duration_s": held,
-        "tracking_rms_mm": float(np.sqrt(np.mean(d_track**2))),
-        "tracking_max_mm": float(d_track.max()),
-        "tracking_orientation_rms_deg": float(np.sqrt(np.mean(ang**2))),
-        "slip_mm": slip,
-        "duration_s": float(sim.t[-1] - sim.t[0]),
-    }
-    if "max_joint_speed_ratio" in sim.logged:
-        out["max_joint_speed_ratio"] = float(sim.logged["max_joint_speed_ratio"])
-    for key in OBSTACLE_METRICS:  # a simulation with obstacles (stages.simulate._metrics)
-        if key in sim.logged:
-            out[key] = float(sim.logged[key])
+    out = episode_metrics(sim.result)
+    for key in OBSTACLE_METRICS:
+        if key in sim.result.metrics:
+            out[key] = float(sim.result.metrics[key])
     return out

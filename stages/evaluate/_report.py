@@ -22,6 +22,11 @@ tabular-nums} .pass{color:#1a7f37;font-weight:600} .fail{color:#cf222e;font-weig
 border-radius:6px;padding:.6em 1em} .card b{font-size:1.4em} .card.bad{border-color:#cf222e}
 details{margin-top:.6em} details>summary{cursor:pointer;font-size:1.1em;font-weight:600;
 padding:.2em 0;border-bottom:1px solid #eee} nav ul{columns:2;font-size:.9em}
+figure{margin:.4em 0} figcaption{font-size:.85em;color:#555} p.log{font-size:.9em;color:#555}
+details.section>summary{border:none;list-style-position:outside} details.section>summary h2{
+display:inline-block;margin:1.2em 0 .3em;border:none} details.section{border-bottom:1px solid
+#ddd;padding-bottom:.4em}
+.frames{display:flex;flex-wrap:wrap;gap:.6em} .frames figure{margin:0;max-width:24%}
 """
 
 
@@ -29,17 +34,24 @@ padding:.2em 0;border-bottom:1px solid #eee} nav ul{columns:2;font-size:.9em}
 class Section:
     """A titled part of the report: text, a table, then images (PNG, GIF or JPEG bytes).
 
-    ``table`` is (header, rows) of plain values, escaped when rendered. A ``collapsed`` section is
-    a closed ``<details>`` element under its title (the detail plots of many similar items);
-    ``contents=False`` keeps it out of the table of contents.
+    ``table`` is (header, rows) of plain values, escaped when rendered. An image is
+    ``(mime, bytes)`` or ``(mime, bytes, caption)``: a caption is shown under it and is its alt
+    text (without one the alt text is the section's title and the image's number, so no two
+    images share one); ``frames`` are captioned images shown side by side (keyframes). A
+    ``collapsed`` section is a closed ``<details>`` element under its title (the detail plots of
+    many similar items); ``contents=False`` keeps it out of the table of contents. ``item``:
+    the evaluated item it is about (its log is linked under the title when the report knows
+    it).
     """
 
     title: str
     text: str = ""
-    images: list[tuple[str, bytes]] = field(default_factory=list)  # (mime, bytes)
+    images: list[tuple] = field(default_factory=list)  # (mime, bytes[, caption])
     table: tuple[list[str], list[list[str]]] | None = None
     collapsed: bool = False
     contents: bool = True
+    frames: list[tuple[str, bytes, str]] = field(default_factory=list)
+    item: str = ""  # the item the section is about: a link to its log under the title
 
 
 def data_uri(mime: str, data: bytes) -> str:
@@ -99,26 +111,81 @@ def _anchors(sections: Sequence[Section]) -> list[str]:
     return [f"s{i + 1}" for i in range(len(sections))]
 
 
-def _section(sec: Section, anchor: str) -> str:
+def _log_line(href: str, layout: str) -> str:
+    return (f"<p class='log'>log: <a href='{html.escape(href, quote=True)}'>"
+            f"{html.escape(href)}</a> (Foxglove: import the layout {html.escape(layout)})</p>")
+
+
+def _section(sec: Section, anchor: str, logs: dict[str, tuple[str, str]] | None = None) -> str:
+    """A section as a ``<details>`` element under its title: open, or closed (``collapsed``)."""
     title = html.escape(sec.title)
     body = []
+    if logs and sec.item in logs:
+        body.append(_log_line(*logs[sec.item]))
     if sec.text:
         body.append(f"<p>{html.escape(sec.text)}</p>")
     if sec.table is not None:
         body.append(table_html(*sec.table))
-    body += [f"<img alt='{title}' src='{data_uri(mime, data)}'>" for mime, data in sec.images]
-    if sec.collapsed:
-        return (f"<details id='{anchor}'><summary>{title}</summary>" + "".join(body)
-                + "</details>")
-    return f"<h2 id='{anchor}'>{title}</h2>" + "".join(body)
+    for i, image in enumerate(sec.images):
+        mime, data, caption = (*image, "")[:3]
+        alt = html.escape(caption or f"{sec.title}: figure {i + 1}", quote=True)
+        img = f"<img alt='{alt}' src='{data_uri(mime, data)}'>"
+        body.append(f"<figure>{img}<figcaption>{html.escape(caption)}</figcaption></figure>"
+                    if caption else img)
+    if sec.frames:
+        body.append("<div class='frames'>" + "".join(
+            f"<figure><img alt='{html.escape(c, quote=True)}' src='{data_uri(m, d)}'>"
+            f"<figcaption>{html.escape(c)}</figcaption></figure>" for m, d, c in sec.frames)
+            + "</div>")
+    state = "" if sec.collapsed else " open"
+    return (f"<details class='section' id='{anchor}'{state}><summary><h2>{title}</h2></summary>"
+            + "".join(body) + "</details>")
+
+
+#: how to open a log in Foxglove (the report's Logs section)
+FOXGLOVE = ("Each log is an MCAP file (ROS 2 profile): open it in Foxglove or Lichtblick, then "
+            "Layouts -> Import from file -> the layout named here, from the project's data/ "
+            "folder (imitate inspect LOG --foxglove names it; python -m imitate.pipeline.foxglove "
+            "DIR writes them). The links are relative to this report.")
+
+
+def _logs(logs: Sequence[tuple[str, str, str]]) -> str:
+    rows = "".join(
+        f"<tr><td>{html.escape(item)}</td><td><a href='{html.escape(href, quote=True)}'>"
+        f"{html.escape(href)}</a></td><td>{html.escape(layout)}</td></tr>"
+        for item, href, layout in logs)
+    return ("<details class='section' id='logs' open><summary><h2>Logs</h2></summary>"
+            f"<p>{html.escape(FOXGLOVE)}</p><table><tr><th>item</th><th>log</th>"
+            f"<th>Foxglove layout</th></tr>{rows}</table></details>")
+
+
+def grouped_metrics(metrics: Sequence[Metric]) -> str:
+    """Every metric, one folded group per item (in the order of the items), a group with a
+    failed check open."""
+    groups: dict[str, list[Metric]] = {}
+    for m in metrics:
+        groups.setdefault(m.item, []).append(m)
+    out = []
+    for item, rows in groups.items():
+        judged = [m for m in rows if m.passed is not None]
+        failed = [m for m in judged if not m.passed]
+        checks = f"; {len(judged) - len(failed)}/{len(judged)} checks passed" if judged else ""
+        state = " open" if failed else ""
+        cls = " class='fail'" if failed else ""
+        out.append(f"<details{state}><summary><span{cls}>{html.escape(item)}</span>: "
+                   f"{len(rows)} metrics{checks}</summary>{metrics_table(rows)}</details>")
+    return "".join(out)
 
 
 def render_html(title: str, subtitle: str, sections: Sequence[Section],
-                metrics: Sequence[Metric], cards: Sequence[tuple[str, str]] = ()) -> str:
+                metrics: Sequence[Metric], cards: Sequence[tuple[str, str]] = (),
+                logs: Sequence[tuple[str, str, str]] = ()) -> str:
     """The whole report as one HTML string.
 
     At the top: the checks passed, ``cards`` (headline value, what it is), the failed checks
-    (if any) and the table of contents; then the sections; last, every metric.
+    (if any) and the table of contents; then the sections (each foldable); then the logs
+    (``logs``: item, relative link, Foxglove layout) and how to open them; last, every metric,
+    grouped by item.
     """
     judged = [m for m in metrics if m.passed is not None]
     failed = [m for m in judged if not m.passed]
@@ -134,17 +201,26 @@ def render_html(title: str, subtitle: str, sections: Sequence[Section],
           for v, k in cards),
         f"<div class='card'><b>{len(metrics)}</b><br>metrics</div></div>",
     ]
+    if logs:
+        parts.append(f"<p class='sub'>{len(logs)} logs, each linked in <a href='#logs'>Logs"
+                     "</a>: open one in Foxglove or Lichtblick with the layout "
+                     "<code>imitate inspect LOG --foxglove</code> names.</p>")
     if failed:
         parts.append("<h2>Failed checks</h2>")
         parts.append(metrics_table(failed))
     anchors = _anchors(sections)
-    listed = [(a, s) for a, s in zip(anchors, sections, strict=True) if s.contents]
+    listed = [(a, s.title) for a, s in zip(anchors, sections, strict=True) if s.contents]
+    listed += [("logs", "Logs")] if logs else []
     if listed:
-        parts.append("<nav><ul>" + "".join(f"<li><a href='#{a}'>{html.escape(s.title)}</a></li>"
-                                           for a, s in listed)
+        parts.append("<nav><ul>" + "".join(f"<li><a href='#{a}'>{html.escape(t)}</a></li>"
+                                           for a, t in listed)
                      + "<li><a href='#metrics'>All metrics</a></li></ul></nav>")
-    parts += [_section(s, a) for s, a in zip(sections, anchors, strict=True)]
-    parts.append("<h2 id='metrics'>All metrics</h2>")
-    parts.append(metrics_table(metrics))
-    parts.append("</body></html>\n")
+    by_item = {item: (href, layout) for item, href, layout in logs}
+    parts += [_section(s, a, by_item) for s, a in zip(sections, anchors, strict=True)]
+    if logs:
+        parts.append(_logs(logs))
+    parts.append("<details class='section' id='metrics' open><summary><h2>All metrics</h2>"
+                 "</summary>")
+    parts.append(grouped_metrics(metrics))
+    parts.append("</details></body></html>\n")
     return "".join(parts)

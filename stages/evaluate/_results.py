@@ -30,15 +30,10 @@ def reproduction(name: str, prims: Any, demo: Demonstration | None) -> Reproduct
 
 
 def simulation(name: str, sim: Any) -> Simulation:
-    """A ``SimResult`` as a :class:`Simulation` (its metrics and numeric decisions logged)."""
+    """A ``SimResult`` as a :class:`Simulation` (its frames as JPEG, as its log holds them)."""
     from imitate.stages.simulate import jpeg_bytes
 
-    logged = {k: float(v) for k, v in {**sim.metrics, **sim.info}.items()
-              if isinstance(v, int | float) and not isinstance(v, bool)}
-    return Simulation(name, sim.t, sim.ee_position, sim.ee_orientation, sim.target_position,
-                      sim.target_orientation, sim.bottle_position, sim.gripper,
-                      sim.qd[:, :6] if sim.qd is not None else None, logged,
-                      [jpeg_bytes(f) for f in sim.frames])
+    return Simulation(name, sim, [jpeg_bytes(f) for f in sim.frames], list(sim.frame_times))
 
 
 def evaluate_results(results: Mapping[str, Any], params: EvaluateParams | None = None,

@@ -10,8 +10,9 @@ THRESHOLDS: dict[str, tuple[str, float, str]] = {
     "reproduction.position_rmse_m": ("<=", 0.002, "fit goal: 2 mm with 50 basis functions"),
     "reproduction.orientation_rmse_deg": ("<=", 1.0, "fit goal: 1 deg"),
     "reproduction.goal_error_m": ("<=", 0.002, "the DMP reaches its goal"),
-    "simulation.lifted_height_m": (">=", 0.15, "the bottle is held up"),
-    "simulation.held_at_end": (">=", 1.0, "still in the hand at the end"),
+    "simulation.success": (">=", 1.0, "lifted clear of the table, still in the hand at the end"),
+    "simulation.fidelity_transport_mean_mm": ("<=", 20.0, "the transport follows the person's "
+                                              "hand (retargeted) within 2 cm on average"),
     "simulation.tracking_rms_mm": ("<=", 5.0, "torque control tracks the DMP"),
     "simulation.max_joint_speed_ratio": ("<=", 1.0, "within the Jaco's joint speed limits"),
     "simulation.obstacle_contacts": ("<=", 0.0, "the arm never touches an obstacle"),

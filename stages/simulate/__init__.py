@@ -2,8 +2,11 @@
 
 ``simulate(primitives, SimulateParams(...)) -> SimResult``: the reach primitive brings
 the gripper from its initial pose to a side grasp on the bottle, the hand closes, the transport
-primitive lifts the bottle; joint references from differential IK (``_ik``), executed by
-computed-torque control (``_control``). ``run_grid`` runs a grid of bottle positions.
+primitive carries the bottle the way the person carried theirs (``_retarget``; or a fixed lift,
+``transport="lift"``); joint references from differential IK (``_ik``), executed by
+computed-torque control (``_control``). ``episode_metrics`` is the one definition of every
+metric of an episode (``_metrics``: the simulation's and evaluate's), ``run_grid`` runs a grid
+of bottle positions.
 """
 
 import os
@@ -26,8 +29,18 @@ if TYPE_CHECKING:  # what the names are (for type checkers and the docs); loaded
         grasp_pose,
         side_grasp_rotation,
     )
-    from imitate.stages.simulate._params import CONTROLS, MAPPINGS, SimulateParams
+    from imitate.stages.simulate._metrics import episode_metrics, fidelity
+    from imitate.stages.simulate._params import CONTROLS, MAPPINGS, TRANSPORTS, SimulateParams
     from imitate.stages.simulate._render import gif_bytes, jpeg_bytes, render_states
+    from imitate.stages.simulate._result import PHASES, SimResult
+    from imitate.stages.simulate._retarget import (
+        WORKSPACE,
+        HumanSegment,
+        Workspace,
+        human_segment,
+        retarget_reach,
+        retarget_transport,
+    )
     from imitate.stages.simulate._scene import (
         ARM_JOINTS,
         FINGER_JOINTS,
@@ -37,7 +50,7 @@ if TYPE_CHECKING:  # what the names are (for type checkers and the docs); loaded
         Scene,
         build_scene,
     )
-    from imitate.stages.simulate._simulate import SimResult, models, simulate
+    from imitate.stages.simulate._simulate import models, simulate
 
 #: public name -> the module that defines it: ``SimulateParams`` (and so the CLI's options and
 #: ``imitate --help``) loads without the simulator; the rest on first use
@@ -50,21 +63,31 @@ _WHERE = {
     "GoalChange": "_mapping",
     "GridResult": "_grid",
     "HOME_Q": "_scene",
+    "HumanSegment": "_retarget",
     "IKResult": "_ik",
     "JointController": "_control",
     "MAPPINGS": "_params",
     "MAX_TORQUE": "_scene",
     "MAX_VELOCITY": "_scene",
+    "PHASES": "_result",
     "PoseModel": "_mapping",
     "Scene": "_scene",
-    "SimResult": "_simulate",
+    "SimResult": "_result",
     "SimulateParams": "_params",
+    "TRANSPORTS": "_params",
+    "WORKSPACE": "_retarget",
+    "Workspace": "_retarget",
     "build_scene": "_scene",
+    "episode_metrics": "_metrics",
+    "fidelity": "_metrics",
     "gif_bytes": "_render",
     "grasp_pose": "_mapping",
+    "human_segment": "_retarget",
     "jpeg_bytes": "_render",
     "models": "_simulate",
     "render_states": "_render",
+    "retarget_reach": "_retarget",
+    "retarget_transport": "_retarget",
     "run_grid": "_grid",
     "side_grasp_rotation": "_mapping",
     "simulate": "_simulate",
@@ -80,22 +103,32 @@ __all__ = [  # the names of _WHERE (a literal, for linters)
     "MAPPINGS",
     "MAX_TORQUE",
     "MAX_VELOCITY",
+    "PHASES",
+    "TRANSPORTS",
+    "WORKSPACE",
     "ArmKinematics",
     "Gains",
     "GoalChange",
     "GridResult",
+    "HumanSegment",
     "IKResult",
     "JointController",
     "PoseModel",
     "Scene",
     "SimResult",
     "SimulateParams",
+    "Workspace",
     "build_scene",
+    "episode_metrics",
+    "fidelity",
     "gif_bytes",
     "grasp_pose",
+    "human_segment",
     "jpeg_bytes",
     "models",
     "render_states",
+    "retarget_reach",
+    "retarget_transport",
     "run_grid",
     "side_grasp_rotation",
     "simulate",

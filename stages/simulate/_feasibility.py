@@ -1,8 +1,9 @@
-"""Check before executing that the grasp and the lift are reachable within the joint limits.
+"""Check before executing that the grasp and the transport are reachable within the joint limits.
 
 A bottle out of reach must be a clear exit-2 error (``InputError``), not a flailing arm: the
-grasp pose and the raised pose are solved by IK (``_ik.solve``, from the home posture and then
-from the grasp solution, the branch the differential IK will follow) before any simulation step.
+grasp pose and the transport's goal are solved by IK (``_ik.solve``, from the home posture and
+then from the grasp solution, the branch the differential IK will follow) before any simulation
+step.
 """
 
 from __future__ import annotations
@@ -29,15 +30,14 @@ class Feasibility:
     q_lift: np.ndarray
 
 
-def check(kin: ArmKinematics, scene: SimulateParams, grasp: tuple[np.ndarray, np.ndarray],
-          lift: tuple[np.ndarray, np.ndarray], tol_position: float = 1e-3,
-          tol_rotation: float = np.deg2rad(1.0)) -> Feasibility:
-    """IK at the grasp and the lift goals from the home posture.
+def grasp(kin: ArmKinematics, scene: SimulateParams, pose: tuple[np.ndarray, np.ndarray],
+          tol_position: float = 1e-3, tol_rotation: float = np.deg2rad(1.0)) -> np.ndarray:
+    """The joint solution (6,) of the grasp pose, by IK from the home posture.
 
     Raises
     ------
     InputError
-        When the bottle is not on the table or either pose is out of the arm's reach.
+        When the bottle is not on the table or the grasp is out of the arm's reach.
     """
     x, y = scene.bottle
     where = f"bottle at ({x:.3f}, {y:.3f}) m"
@@ -45,16 +45,39 @@ def check(kin: ArmKinematics, scene: SimulateParams, grasp: tuple[np.ndarray, np
         raise InputError(None, f"{where} is not on the table (x in {TABLE_X}, y in {TABLE_Y})")
     if np.hypot(x, y) < 0.15:
         raise InputError(None, f"{where} is inside the robot's base")
-    q_home = np.asarray(HOME_Q, dtype=float)
-    g = solve(kin, grasp[0], grasp[1], q_home, tol_position, tol_rotation)
+    g = solve(kin, pose[0], pose[1], np.asarray(HOME_Q, dtype=float), tol_position,
+              tol_rotation)
     if not g.converged:
         raise InputError(None, (
             f"{where} is out of reach of the Jaco: the side grasp at "
-            f"{np.round(grasp[0], 3).tolist()} m misses by {g.position_error * 1e3:.0f} mm, "
+            f"{np.round(pose[0], 3).tolist()} m misses by {g.position_error * 1e3:.0f} mm, "
             f"{np.rad2deg(g.rotation_error):.0f} deg within the joint limits"))
-    lft = solve(kin, lift[0], lift[1], g.q, tol_position, tol_rotation)
+    return g.q
+
+
+def reaches(kin: ArmKinematics, q_from: np.ndarray, pose: tuple[np.ndarray, np.ndarray],
+            tol_position: float = 1e-3, tol_rotation: float = np.deg2rad(1.0)) -> bool:
+    """Whether IK from ``q_from`` (the grasp's solution: the branch the differential IK will
+    follow) reaches ``pose`` within the joint limits."""
+    return solve(kin, pose[0], pose[1], q_from, tol_position, tol_rotation).converged
+
+
+def check(kin: ArmKinematics, scene: SimulateParams, grasp_pose: tuple[np.ndarray, np.ndarray],
+          lift: tuple[np.ndarray, np.ndarray], tol_position: float = 1e-3,
+          tol_rotation: float = np.deg2rad(1.0)) -> Feasibility:
+    """IK at the grasp (from the home posture) and at the transport's goal (from the grasp).
+
+    Raises
+    ------
+    InputError
+        When the bottle is not on the table or either pose is out of the arm's reach.
+    """
+    q = grasp(kin, scene, grasp_pose, tol_position, tol_rotation)
+    lft = solve(kin, lift[0], lift[1], q, tol_position, tol_rotation)
     if not lft.converged:
+        x, y = scene.bottle
         raise InputError(None, (
-            f"{where}: the lift to {np.round(lift[0], 3).tolist()} m is out of reach "
+            f"bottle at ({x:.3f}, {y:.3f}) m: the transport to "
+            f"{np.round(lift[0], 3).tolist()} m is out of reach "
             f"(misses by {lft.position_error * 1e3:.0f} mm within the joint limits)"))
-    return Feasibility(g.q, lft.q)
+    return Feasibility(q, lft.q)

@@ -13,9 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from imitate.stages.simulate._mapping import SegmentPlan
+from imitate.stages.simulate._result import PHASES
 from imitate.stages.simulate._scene import Scene
-
-PHASES = ("reach", "close", "transport", "hold")
 
 
 @dataclass

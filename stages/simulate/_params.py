@@ -14,6 +14,8 @@ from imitate.stages.params import ParamError, StageParams, param
 
 MAPPINGS = ("dmp", "similarity")
 CONTROLS = ("torque", "velocity")
+#: where the transport takes the bottle: the person's motion retargeted, or a fixed lift
+TRANSPORTS = ("retarget", "lift")
 #: the largest obstacle radius accepted (m): the Jaco's reach is about 0.9 m
 MAX_OBSTACLE_RADIUS = 0.5
 
@@ -42,8 +44,20 @@ class SimulateParams(StageParams):
                                "first).", metavar="LABEL")
     transport_segment: str = param("", "Label of the transport primitive ('': 'transport' or "
                                    "'lift', else the one after the reach).", metavar="LABEL")
-    lift_height: float = param(0.2, "Height the transport raises the grasp pose.", unit="m",
-                               ge=0.0, le=2.0)
+    transport: str = param(
+        "retarget", "retarget: the transport follows the person's hand after the grasp (its "
+        "displacement scaled by --retarget-scale, clipped to the reachable workspace, and its "
+        "orientation change up to --retarget-max-angle); lift: straight up by --lift-height "
+        "(the scripted lift, for comparison).", choices=TRANSPORTS)
+    retarget_scale: float = param(1.0, "Body-to-robot ratio: the gripper moves this many "
+                                  "metres per metre of the person's hand (1: the person's "
+                                  "lift is the robot's).", gt=0.0, le=3.0)
+    retarget_max_angle: float = param(90.0, "Largest orientation change of the person's hand "
+                                      "carried over to the grasped bottle (90: tipped at most "
+                                      "onto its side, never upside down).", unit="deg",
+                                      ge=0.0, le=180.0)
+    lift_height: float = param(0.2, "Height the transport raises the grasp pose (--transport "
+                               "lift).", unit="m", ge=0.0, le=2.0)
     grasp_height: float = param(0.5, "Grasp height, a fraction of the bottle's height.",
                                 gt=0.0, lt=1.0)
     grasp_depth: float = param(0.01, "How far the bottle's axis lies beyond the grip site, "
@@ -56,9 +70,9 @@ class SimulateParams(StageParams):
                          "reproduction scaled and turned onto the robot's start -> goal.",
                          choices=MAPPINGS)
     transport_mapping: str = param(
-        "similarity", "The same for the transport: the robot's lift differs in direction and "
-        "length from a human transport (to the mouth: ~0.45 m up, back and inwards); mapped by "
-        "similarity it stays a lift (benchmarks/bench_simulate.py --real compares the two).",
+        "similarity", "The same for the transport: by similarity its path is the person's "
+        "(retargeted: scaled by --retarget-scale; with --transport lift turned onto the lift), "
+        "by dmp the DMP's own goal change (benchmarks/bench_simulate.py --real compares them).",
         choices=MAPPINGS)
     close_time: float = param(1.0, "Time the hand closes at the end of the reach.", unit="s",
                               ge=0.0, le=60.0)

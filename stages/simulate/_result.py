@@ -1,4 +1,8 @@
-"""What a simulated episode gives: :class:`SimResult`, sampled at the record rate."""
+"""What a simulated episode gives: :class:`SimResult`, sampled at the record rate.
+
+Plain data (numpy only), so that evaluate can hold a simulation read back from its log without
+loading the simulator.
+"""
 
 from __future__ import annotations
 
@@ -7,7 +11,8 @@ from typing import Any
 
 import numpy as np
 
-from imitate.stages.simulate._grasp import PHASES
+#: the phases of an episode, in order (``SimResult.phase`` indexes this)
+PHASES = ("reach", "close", "transport", "hold")
 
 
 @dataclass
@@ -24,12 +29,21 @@ class SimResult:
     gripper : (M,) mean finger closure 0..1.  contacts : (M,) fingers on the bottle.
     phase : (M,) index into ``phases``.
     q_ref, qd_ref : (M, 6) the executed joint reference (the joint trajectory).
-    metrics : deterministic success metrics (``_metrics``).
-    timing : wall-clock numbers (real-time factor); never logged.
-    info : taus, speed ratios, grasp pose, durations.
+    metrics : deterministic metrics (``_metrics.episode_metrics``; with obstacles also
+        ``_metrics.obstacle_metrics``).
+    timing : wall-clock numbers, never logged: ``wall_plan_s``, ``wall_loop_s`` (the physics
+        loop, rendering left out), ``wall_render_s``, ``wall_total_s`` (the whole call), and
+        the real-time factors ``loop_real_time_factor`` (simulated time / ``wall_loop_s``; also
+        as ``real_time_factor``) and ``episode_real_time_factor`` (/ ``wall_total_s``).
+    info : taus, speed ratios, grasp pose, durations, the retargeting's decisions.
     frames : list of (H, W, 3) uint8 images when rendering.
     link_names, link_position, link_orientation : the arm's and hand's bodies
         (:data:`LINK_BODIES`) and their poses, (M, L, 3) and (M, L, 4 xyzw), for drawing.
+    human_position, human_orientation : (M, 3), (M, 4 xyzw) the person's hand path retargeted
+        into ``robot_base`` (``_retarget``), time-normalized onto the executed phases: the reach
+        of the demonstration over the executed reach, its transport over the executed transport,
+        held in between and after; what the imitation fidelity compares the executed path with.
+        None when unknown (a log written before it existed).
     """
 
     t: np.ndarray
@@ -57,10 +71,11 @@ class SimResult:
     link_names: tuple[str, ...] = ()
     link_position: np.ndarray | None = None
     link_orientation: np.ndarray | None = None
+    human_position: np.ndarray | None = None
+    human_orientation: np.ndarray | None = None
 
 
 #: bodies whose poses are logged for drawing the robot (base to hand, then the fingers)
 LINK_BODIES = ("b_base", "b_1", "b_2", "b_3", "b_4", "b_5", "b_6", "jaco_hand/hand",
                "jaco_hand/b_finger_1", "jaco_hand/b_finger_tip_1", "jaco_hand/b_finger_2",
                "jaco_hand/b_finger_tip_2", "jaco_hand/b_finger_3", "jaco_hand/b_finger_tip_3")
-

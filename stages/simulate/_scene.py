@@ -29,13 +29,15 @@ import numpy as np
 from dm_control import mjcf
 from dm_control.entities.manipulators import kinova
 
+from imitate.stages.simulate._limits import MAX_TORQUE, MAX_VELOCITY
 from imitate.stages.simulate._params import SimulateParams
+
+__all__ = ["ARM_JOINTS", "FINGER_JOINTS", "HOME_Q", "MAX_TORQUE", "MAX_VELOCITY", "Scene",
+           "bottle_pose", "build_scene", "reset", "tcp_pose"]
 
 ARM_JOINTS = tuple(f"joint_{i}" for i in range(1, 7))
 FINGER_JOINTS = ("finger_1", "finger_2", "finger_3")
-# Peak torques and velocity limits of the Jaco's actuators (the kinova entity's values).
-MAX_TORQUE = np.array([30.5, 30.5, 30.5, 6.8, 6.8, 6.8])
-MAX_VELOCITY = np.deg2rad([36.0, 36.0, 36.0, 48.0, 48.0, 48.0])
+# Peak torques and velocity limits of the Jaco's actuators: ``_limits`` (no MuJoCo needed).
 # Home posture: the grip site at (0.35, -0.25, 0.30) m, pointing horizontally at the default
 # bottle (yaw 39.8 deg), fingers closing horizontally, elbow up: the hand comes from the right
 # like a human right hand, and the wrist stays away from the base (a horizontal side grasp

@@ -3,7 +3,10 @@
 ``simulate(primitives, SimulateParams(...)) -> SimResult``, all in memory:
 
 1. build the scene (``_scene``), the gripper's initial pose at the home posture;
-2. grasp pose and lift pose (``_mapping.grasp_pose``), feasibility by IK (``_feasibility``);
+2. the grasp pose (``_mapping.grasp_pose``); the person's reach and transport retargeted into
+   ``robot_base`` (``_retarget``): the transport's goal is where the person's transport ends,
+   carried from the grasp (``transport="retarget"``), or the grasp raised by ``lift_height``
+   (``"lift"``); feasibility by IK (``_feasibility``);
 3. reach and transport primitives rolled out between robot-frame poses, turned into joint
    references by differential IK and time-scaled under the joint speed limits
    (``_mapping.plan_segment``);
@@ -11,7 +14,9 @@
    loop with the avoidance coupling (``_obstacles``);
 4. executed at 500 Hz by computed torque (or the velocity servo) with the hand closing at the end
    of the reach (``_grasp``, ``_control``); recorded at 100 Hz (with obstacles also the
-   robot-obstacle contacts and the hand's clearance); metrics (``_metrics``).
+   robot-obstacle contacts and the hand's clearance); the retargeted human path at the record
+   times; every metric from the record (``_metrics.episode_metrics``, the one definition that
+   evaluate also applies to the log).
 """
 
 from __future__ import annotations
@@ -29,7 +34,7 @@ from imitate.dmp.rotations import quat_continuous, quat_from_matrix
 from imitate.stages.errors import InputError
 from imitate.stages.simulate import _feasibility, _metrics, _obstacles, _render
 from imitate.stages.simulate._control import Gains, JointController
-from imitate.stages.simulate._grasp import PHASES, build_schedule, closure, finger_contacts
+from imitate.stages.simulate._grasp import build_schedule, closure, finger_contacts
 from imitate.stages.simulate._ik import ArmKinematics
 from imitate.stages.simulate._mapping import (
     GoalChange,
@@ -40,6 +45,14 @@ from imitate.stages.simulate._mapping import (
 )
 from imitate.stages.simulate._params import SimulateParams
 from imitate.stages.simulate._result import LINK_BODIES, SimResult
+from imitate.stages.simulate._retarget import (
+    WORKSPACE,
+    align,
+    human_segment,
+    retarget_reach,
+    retarget_transport,
+    shrink_to_reach,
+)
 from imitate.stages.simulate._scene import (
     HOME_Q,
     MAX_VELOCITY,
@@ -108,33 +121,69 @@ class _Plan:
     every: int
     k_move: int
     grasp: tuple[np.ndarray, np.ndarray]
-    lift: np.ndarray
+    goal: tuple[np.ndarray, np.ndarray]  # where the transport ends (p, R)
+    human: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]  # label -> (t, P, Q) retargeted
+    retarget: dict[str, Any]  # the retargeting's decisions (for the info)
     hand: _obstacles.HandSpheres | None = None
     avoided: tuple[str, ...] = ()  # the segments planned with obstacle avoidance
 
 
+def _human(kin: ArmKinematics, p: SimulateParams, reach_dmp: PoseModel, transport_dmp: PoseModel,
+           start: tuple[np.ndarray, np.ndarray], grasp: tuple[np.ndarray, np.ndarray],
+           q_grasp: np.ndarray, dt: float) -> tuple[dict, dict[str, Any]]:
+    """The person's reach and transport retargeted (``_retarget``) at the record period ``dt``;
+    the transport scaled down towards the grasp where its goal is out of the Jaco's reach."""
+    h_reach, h_transport = human_segment(reach_dmp, dt), human_segment(transport_dmp, dt)
+    P_r, Q_r = retarget_reach(h_reach, start, grasp[0])
+    P_t, Q_t, info = retarget_transport(h_transport, grasp, p.retarget_scale,
+                                        np.deg2rad(p.retarget_max_angle), WORKSPACE)
+    P_t, Q_t, kept = shrink_to_reach(
+        P_t, Q_t, grasp, lambda pos, R: _feasibility.reaches(kin, q_grasp, (pos, R)))
+    info["reach_kept"] = kept
+    human = {"reach": (h_reach.t, P_r, Q_r), "transport": (h_transport.t, P_t, Q_t)}
+    return human, info
+
+
 def _plan(scene: Scene, kin: ArmKinematics, p: SimulateParams, reach_dmp: PoseModel,
           transport_dmp: PoseModel, labels: tuple[str, str]) -> _Plan:
-    """Grasp and lift poses (checked by IK), the two segments planned, the schedule built."""
+    """Grasp pose and the transport's goal (checked by IK), the two segments planned, the
+    schedule built."""
     dt = float(scene.model.opt.timestep)
+    every = max(1, round(1.0 / (p.record_rate * dt)))
     p0, R0 = tcp_pose(scene)
     first = grasp_pose(p, p0, p.grasp_height, p.grasp_depth)
     pg, Rg = first
     change = None
+    q_first = _feasibility.grasp(kin, p, first)
+    q_grasp, where = q_first, p
     if p.bottle_move:  # the reach heads for the first grasp, then for the moved bottle
-        moved = p.replace(bottle=p.bottle_move[1:])
-        pg, Rg = grasp_pose(moved, p0, p.grasp_height, p.grasp_depth)
+        where = p.replace(bottle=p.bottle_move[1:])
+        pg, Rg = grasp_pose(where, p0, p.grasp_height, p.grasp_depth)
         change = GoalChange(p.bottle_move[0], (pg, Rg))
-    pl = pg + np.array([0.0, 0.0, p.lift_height])
-    _feasibility.check(kin, p, first, (first[0] + [0.0, 0.0, p.lift_height], first[1]))
-    if change is not None:
-        _feasibility.check(kin, moved, (pg, Rg), (pl, Rg))
+        q_grasp = _feasibility.grasp(kin, where, (pg, Rg))
+    human, rinfo = _human(kin, p, reach_dmp, transport_dmp, (p0, R0), (pg, Rg), q_grasp,
+                          every * dt)
+    if p.transport == "lift":  # the scripted lift: straight up, the grasp orientation kept
+        lift = np.array([0.0, 0.0, p.lift_height])
+        _feasibility.check(kin, p, first, (first[0] + lift, first[1]))
+        goal = (pg + lift, Rg)
+    else:  # where the person's (retargeted) transport ends
+        P_t, Q_t = human["transport"][1:]
+        goal = (P_t[-1], Rotation.from_quat(Q_t[-1]).as_matrix())
+        if rinfo["reach_kept"] == 0.0:
+            raise InputError(None, (
+                f"the person's transport (displacement "
+                f"{np.round(rinfo['human_displacement_m'], 3).tolist()} m) leaves the Jaco's "
+                f"reach from the grasp at {np.round(pg, 3).tolist()} m even scaled to a fifth "
+                f"(--retarget-scale, or --transport lift)"))
+    if p.transport != "lift" or change is not None:
+        _feasibility.check(kin, where, (pg, Rg), goal)
     hand = field = None
     if p.obstacles:  # the hand's size from its geoms at home (open); no room: InputError
         hand = _obstacles.hand_spheres(scene)
         free = _obstacles.GOAL_FREE
         _obstacles.check(p, hand, {"the start": (p0, R0, 0.0), "the grasp pose": (pg, Rg, free),
-                                   "the lift pose": (pl, Rg, 0.0)})
+                                   "the transport's goal": (goal[0], goal[1], 0.0)})
         field = _obstacles.HandField(p, hand)
     # virtual floors: neither segment's target goes below the grasp height (the bottle stands
     # on the table 0.1 m below; a learned dip would drive the hand into the table or press the
@@ -143,7 +192,7 @@ def _plan(scene: Scene, kin: ArmKinematics, p: SimulateParams, reach_dmp: PoseMo
                          first, dt, p.tau, p.speed_margin, mapping=p.mapping,
                          floor=float(min(p0[2], pg[2])), goal_change=change, coupling=field)
     transport_args = (labels[1], transport_dmp, kin, reach.q[-1], (reach.P[-1], reach.R[-1]),
-                      (pl, Rg), dt, p.tau, p.speed_margin)
+                      goal, dt, p.tau, p.speed_margin)
     transport = plan_segment(*transport_args, mapping=p.transport_mapping,
                              floor=float(reach.P[-1, 2]))
     avoided = (labels[0],) if field is not None else ()
@@ -151,11 +200,11 @@ def _plan(scene: Scene, kin: ArmKinematics, p: SimulateParams, reach_dmp: PoseMo
         transport = plan_segment(*transport_args, mapping="dmp", floor=float(reach.P[-1, 2]),
                                  coupling=field)
         avoided += (labels[1],)
-    every = max(1, round(1.0 / (p.record_rate * dt)))
     sched = build_schedule(reach, transport, dt, p.close_time, p.hold_time, p.finger_speed,
                            every)
     k_move = -1 if change is None else round(change.t / dt)
-    return _Plan(reach, transport, sched, every, k_move, (pg, Rg), pl, hand, avoided)
+    return _Plan(reach, transport, sched, every, k_move, (pg, Rg), goal, human, rinfo, hand,
+                 avoided)
 
 
 class _Recorder:
@@ -279,38 +328,69 @@ def simulate(primitives: Any, params: SimulateParams | None = None) -> SimResult
     kin = ArmKinematics(scene)
     plan = _plan(scene, kin, p, reach_dmp, transport_dmp, (reach_label, transport_label))
     t_plan = time.perf_counter() - t_wall0
-    rest_height = float(bottle_pose(scene)[0][2])
     arr, frames, frame_times, wall, t_render = _run(scene, plan, p)
     dt = float(scene.model.opt.timestep)
-    metrics = _metrics.compute(arr, PHASES, plan.every * dt, rest_height, MAX_VELOCITY)
-    if "obstacle_contacts" in arr:
-        metrics.update(_metrics.obstacle_metrics(arr))
     sim_time = plan.sched.n_steps * dt
     info = _info(plan, p, (reach_label, transport_label), sim_time, dt)
-    timing = {"real_time_factor": sim_time / wall, "wall_sim_s": wall, "wall_plan_s": t_plan,
-              "wall_render_s": t_render}
-    return SimResult(
+    human_p, human_q = _human_record(plan, arr["t"], dt)
+    r = SimResult(
         t=arr["t"], joint_names=scene.joint_names, q=arr["q"], qd=arr["qd"],
         effort=arr["effort"], ee_position=arr["ee_p"], ee_orientation=arr["ee_q"],
         target_position=arr["target_p"], target_orientation=arr["target_q"],
         bottle_position=arr["bottle_p"], bottle_orientation=arr["bottle_q"],
         gripper=arr["gripper"], contacts=arr["contacts"], phase=arr["phase"],
-        q_ref=arr["q_ref"], qd_ref=arr["qd_ref"], metrics=metrics, timing=timing, info=info,
+        q_ref=arr["q_ref"], qd_ref=arr["qd_ref"], metrics={}, timing={}, info=info,
         frames=frames, frame_times=frame_times, link_names=LINK_BODIES,
-        link_position=arr["links_p"], link_orientation=arr["links_q"][..., [1, 2, 3, 0]])
+        link_position=arr["links_p"], link_orientation=arr["links_q"][..., [1, 2, 3, 0]],
+        human_position=human_p, human_orientation=human_q)
+    r.metrics = _metrics.episode_metrics(r, MAX_VELOCITY)  # what evaluate computes from the log
+    if "obstacle_contacts" in arr:
+        r.metrics.update(_metrics.obstacle_metrics(arr))
+    total = time.perf_counter() - t_wall0
+    # the physics loop's own factor (without planning and rendering), and the whole episode's
+    # (``real_time_factor``: the loop's, the name callers of before read)
+    r.timing = {"loop_real_time_factor": sim_time / wall, "real_time_factor": sim_time / wall,
+                "episode_real_time_factor": sim_time / total, "wall_loop_s": wall,
+                "wall_plan_s": t_plan, "wall_render_s": t_render, "wall_total_s": total}
+    return r
+
+
+def _human_record(plan: _Plan, t: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """The retargeted human path at the record times: the person's reach over the executed
+    reach (held through the closing), the transport over the executed transport (held through
+    the hold), each by normalized time (``_retarget.align``)."""
+    t_transport = plan.sched.phase_start("transport") * dt
+    spans = {"reach": (0.0, float(plan.reach.t[-1])),
+             "transport": (t_transport, t_transport + float(plan.transport.t[-1]))}
+    before = t < t_transport - 1e-9
+    P, Q = np.empty((len(t), 3)), np.empty((len(t), 4))
+    for label, rows in (("reach", before), ("transport", ~before)):
+        h_t, hP, hQ = plan.human[label]
+        P[rows], Q[rows] = align(h_t, hP, hQ, t[rows], *spans[label])
+    return P, quat_continuous(Q)
 
 
 def _info(plan: _Plan, p: SimulateParams, labels: tuple[str, str], sim_time: float,
           dt: float) -> dict[str, Any]:
-    """The planning decisions (taus, durations, grasp pose), for the provenance."""
+    """The planning decisions (taus, durations, grasp pose, retargeting), for the provenance."""
     reach, transport = plan.reach, plan.transport
     info = {
         "reach_segment": labels[0], "transport_segment": labels[1],
         "tau_reach": reach.tau, "tau_transport": transport.tau,
         "speed_ratio_reach": reach.speed_ratio, "speed_ratio_transport": transport.speed_ratio,
         "duration_reach_s": float(reach.t[-1]), "duration_transport_s": float(transport.t[-1]),
-        "grasp_position": plan.grasp[0].tolist(), "lift_position": plan.lift.tolist(),
+        "human_duration_reach_s": float(plan.human["reach"][0][-1]),
+        "human_duration_transport_s": float(plan.human["transport"][0][-1]),
+        "grasp_position": plan.grasp[0].tolist(),
         "grasp_quaternion": Rotation.from_matrix(plan.grasp[1]).as_quat().tolist(),
+        "transport_goal_position": plan.goal[0].tolist(),
+        "transport_goal_quaternion": Rotation.from_matrix(plan.goal[1]).as_quat().tolist(),
+        "transport": p.transport,
+        "retarget_human_displacement_m": plan.retarget["human_displacement_m"],
+        "retarget_human_rotation_deg": plan.retarget["human_rotation_deg"],
+        "retarget_rotation_kept": plan.retarget["rotation_kept"],
+        "retarget_clipped_mm": plan.retarget["clipped_mm"],
+        "retarget_reach_kept": plan.retarget["reach_kept"],
         "sim_time_s": sim_time, "timestep_s": dt,
         "bottle_radius": p.bottle_radius, "bottle_height": p.bottle_height,
         "ik_residual_max_mm": float(max(reach.ik_error[:, 0].max(),

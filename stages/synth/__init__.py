@@ -8,7 +8,8 @@ Nexus Trajectories CSV in the layout of the UE ADL recordings (``ue_adl/ADL001DR
 - torso markers ``STRN``, ``RSHO1-4``, ``LSHO1-4`` (symmetric about the sagittal plane x = 0),
 - three bottle markers ``BTL1-3`` (cap centre and two on its shoulder: a full object pose);
 
-minimum-jerk reach -> grasp -> lift -> hold (see :mod:`stages.synth._demo`), physiological tremor,
+minimum-jerk reach -> grasp -> lift (by 0.12-0.17 m, or by the height a position gives) -> hold
+(see :mod:`stages.synth._demo`), physiological tremor,
 marker noise of about 1 mm RMS, two to four gaps of 20-60 ms. A left-arm file is the mirror image
 (x -> -x) of a right-arm motion drawn for the mirrored bottle position with its own random draws.
 Alongside each ``<name>.csv``:
@@ -24,7 +25,8 @@ Alongside each ``<name>.csv``:
   numbers, ``label``), so that ``imitate ingest --segments auto`` picks them up as it does for
   the real labelled recordings;
 
-and ``synth_manifest.json`` listing every demonstration with its arm and bottle position (m).
+and ``synth_manifest.json`` listing every demonstration with its arm, bottle position and lift
+(m).
 Everything is a function of the seed (``numpy.random.default_rng([seed, i, a])`` for bottle
 position i and arm a): the same seed gives byte-identical files.
 """
@@ -51,6 +53,7 @@ from imitate.stages.synth._write import (
 
 __all__ = [
     "DEFAULT_POSITIONS",
+    "LIFT_RANGE",
     "MARKER_ORDER",
     "SUBJECT",
     "SynthDemo",
@@ -61,14 +64,19 @@ __all__ = [
     "write_synthetic",
 ]
 
-#: bottle positions (m, capture frame, right arm; mirrored in x for the left arm)
-DEFAULT_POSITIONS: tuple[tuple[float, float], ...] = (
+#: bottle positions (m, capture frame, right arm; mirrored in x for the left arm), each with
+#: how far the person lifts the bottle (m) where it is given (else drawn in 0.12-0.17 m): at the
+#: third position the person lifts less (8 cm), at the fifth more (26 cm), so that a robot that
+#: imitates the person lifts less and more there too (``data/demo.toml``)
+DEFAULT_POSITIONS: tuple[tuple[float, ...], ...] = (
     (0.20, 0.25),
     (0.10, 0.30),
-    (0.30, 0.32),
+    (0.30, 0.32, 0.08),
     (0.20, 0.40),
-    (0.06, 0.26),
+    (0.06, 0.26, 0.26),
 )
+#: the lift heights a position may ask for (m)
+LIFT_RANGE = (0.03, 0.40)
 SUBJECT = "SYN001"
 #: column order of the Vicon file (as in the UE ADL files: right side, left side, trunk, extras)
 MARKER_ORDER = (
@@ -89,11 +97,12 @@ class SynthFile:
     duration: float
     gaps: tuple[tuple[str, int, int], ...]
     segments: tuple[tuple[str, int, int], ...]
+    lift: tuple[float, float, float] = (0.0, 0.0, 0.0)  # the lift's displacement (m)
 
 
 def synthesize(
     seed: int = 0,
-    positions: Sequence[tuple[float, float]] = DEFAULT_POSITIONS,
+    positions: Sequence[tuple[float, ...]] = DEFAULT_POSITIONS,
     arms: Sequence[str] = ("right", "left"),
     rate: float = 100.0,
     noise_mm: float = 0.6,
@@ -102,6 +111,7 @@ def synthesize(
 
     Demonstration k (position index i, arm a) uses ``default_rng([seed, i, a])``; the left-arm
     motion is the mirror of the right-arm motion at the mirrored position with its own draws.
+    A position is ``(x, y)`` or ``(x, y, lift)`` (m): the lift height, in :data:`LIFT_RANGE`.
     """
     if not positions:
         raise InputError(None, "synth: no bottle positions")
@@ -111,16 +121,25 @@ def synthesize(
     if not (np.isfinite(rate) and 20 <= rate <= 1000):
         raise InputError(None, f"synth: rate must be 20-1000 Hz, not {rate!r}")
     out = []
-    for i, (x, y) in enumerate(positions):
+    for i, pos in enumerate(positions):
+        if len(pos) not in (2, 3):
+            raise InputError(None, f"synth: a position is X,Y or X,Y,LIFT (m), not {pos!r}")
+        x, y = pos[0], pos[1]
         if not (np.isfinite(x) and np.isfinite(y) and 0.05 <= np.hypot(x - 0.2, y) <= 0.6):
             raise InputError(
                 None, f"synth: bottle position {x:g},{y:g} m is not 0.05-0.6 m from the rest hand"
             )
+        lift = None if len(pos) == 2 else float(pos[2])
+        if lift is not None and not (np.isfinite(lift) and
+                                     LIFT_RANGE[0] <= lift <= LIFT_RANGE[1]):
+            raise InputError(None, f"synth: lift {lift:g} m at {x:g},{y:g} is not "
+                                   f"{LIFT_RANGE[0]:g}-{LIFT_RANGE[1]:g} m")
         for a_index, arm in enumerate(("right", "left")):
             if arm not in arms:
                 continue
             rng = np.random.default_rng([seed, i, a_index])
-            demo = make_demo((1000.0 * x, 1000.0 * y), rng, rate=rate)
+            demo = make_demo((1000.0 * x, 1000.0 * y), rng, rate=rate,
+                             lift_height=None if lift is None else 1000.0 * lift)
             if arm == "left":
                 demo = mirror_demo(demo)
             observed, gaps = observe(demo.markers, rng, arm, noise_mm=noise_mm)
@@ -150,7 +169,7 @@ def _phases(demo: SynthDemo) -> list[str]:
 def write_synthetic(
     outdir: str | os.PathLike[str],
     seed: int = 0,
-    positions: Sequence[tuple[float, float]] = DEFAULT_POSITIONS,
+    positions: Sequence[tuple[float, ...]] = DEFAULT_POSITIONS,
     arms: Sequence[str] = ("right", "left"),
     rate: float = 100.0,
     noise_mm: float = 0.6,
@@ -183,6 +202,7 @@ def write_synthetic(
                 duration=float(demo.t[-1]),
                 gaps=tuple(gaps),
                 segments=tuple(demo.segments),
+                lift=tuple(round(float(v) / 1000.0, 6) for v in demo.lift),  # type: ignore[arg-type]
             )
         )
     manifest = {
@@ -200,6 +220,7 @@ def write_synthetic(
                 "segments": f"{f.name}_manually_segmented.json",
                 "arm": f.arm,
                 "bottle": list(f.bottle),
+                "lift_m": list(f.lift),
                 "frames": f.frames,
                 "duration_s": round(f.duration, 6),
                 "gaps": [

@@ -14,7 +14,8 @@ reach
 grasp
     hand still, fingers close on the bottle (aperture = bottle diameter + marker offsets);
 lift
-    minimum-jerk lift of hand and bottle by 120-170 mm, slightly towards the body;
+    minimum-jerk lift of hand and bottle by 120-170 mm (or by the height asked for: a person
+    who lifts less or more), slightly towards the body;
 hold
     hand and bottle still.
 
@@ -72,6 +73,8 @@ class SynthDemo:
     arm : str
     bottle : ndarray (3,)
         Bottle base position before the lift.
+    lift : ndarray (3,)
+        The lift's displacement of hand and bottle.
     """
 
     t: np.ndarray
@@ -84,6 +87,7 @@ class SynthDemo:
     segments: list[tuple[str, int, int]]
     arm: str = "right"
     bottle: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    lift: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
 
 def _rigid(origin: np.ndarray, R: Rotation, offsets: np.ndarray) -> list[np.ndarray]:
@@ -152,9 +156,12 @@ def _hand_rotation(
 
 def _hand_path(
     bottle: np.ndarray, R_grasp: Rotation, s_reach: np.ndarray, tm: _Timing,
-    rng: np.random.Generator,
+    rng: np.random.Generator, lift_height: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Hand position (reach with a lift-off arc, lift, tremor), the lift and its phase."""
+    """Hand position (reach with a lift-off arc, lift, tremor), the lift and its phase.
+
+    ``lift_height`` (mm) replaces the drawn 120-170 mm (drawn all the same: the other draws
+    stay those of the same seed)."""
     grasp_point = bottle + np.array([0.0, 0.0, _GRASP_HEIGHT])
     start = _REST
     pregrasp = grasp_point - R_grasp.apply(_GRASP_POINT)
@@ -162,6 +169,8 @@ def _hand_path(
     P = start + s_reach[:, None] * (pregrasp - start)
     P[:, 2] += 4 * arc * s_reach * (1 - s_reach)
     lift = np.array([0.0, -rng.uniform(10, 40), rng.uniform(120, 170)])
+    if lift_height is not None:
+        lift[2] = lift_height
     s_lift = minimum_jerk(tm.t, tm.t_lift, tm.t_lift_end)
     P += s_lift[:, None] * lift
     P += tremor(tm.t, rng, amplitude=rng.uniform(0.05, 0.1))  # mm RMS per axis
@@ -254,7 +263,8 @@ def _segments(tm: _Timing, rate: float) -> list[tuple[str, int, int]]:
 
 
 def make_demo(
-    bottle_xy: tuple[float, float], rng: np.random.Generator, rate: float = 100.0
+    bottle_xy: tuple[float, float], rng: np.random.Generator, rate: float = 100.0,
+    lift_height: float | None = None,
 ) -> SynthDemo:
     """A right-arm demonstration that grasps a bottle standing at ``bottle_xy`` (mm) and lifts it.
 
@@ -266,13 +276,15 @@ def make_demo(
         Source of the per-demonstration variation (durations, angles, tremor).
     rate : float
         Sample rate (Hz).
+    lift_height : float, optional
+        How far the person lifts the bottle (mm); default drawn in 120-170 mm.
     """
     bottle = np.array([bottle_xy[0], bottle_xy[1], 0.0])
     distance = float(np.linalg.norm(bottle[:2] - _REST[:2]))
     tm = _timing(distance, rng, rate)
     t, n = tm.t, len(tm.t)
     R_grasp, R_hand, s_reach = _hand_rotation(bottle, tm, rng)
-    P, lift, s_lift = _hand_path(bottle, R_grasp, s_reach, tm, rng)
+    P, lift, s_lift = _hand_path(bottle, R_grasp, s_reach, tm, rng, lift_height)
     # the bottle moves rigidly with the hand from the lift on (no rotation: hand orientation is
     # constant then)
     bottle_pos = bottle + s_lift[:, None] * lift
@@ -297,6 +309,7 @@ def make_demo(
         segments=_segments(tm, rate),
         arm="right",
         bottle=bottle,
+        lift=lift,
     )
 
 
@@ -325,4 +338,5 @@ def mirror_demo(demo: SynthDemo) -> SynthDemo:
         segments=list(demo.segments),
         arm="left",
         bottle=demo.bottle @ M,
+        lift=demo.lift @ M,
     )

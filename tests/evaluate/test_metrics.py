@@ -10,6 +10,7 @@ from imitate.stages.demonstration import Demonstration
 from imitate.stages.evaluate import Reproduction, Simulation, evaluate
 from imitate.stages.evaluate._items import simulation_metrics
 from imitate.stages.evaluate._metrics import angle_between, compare_paths, log_dimensionless_jerk
+from tests.evaluate._episode import episode
 
 
 def _min_jerk(n: int = 400, T: float = 1.5, D: float = 0.3) -> tuple[np.ndarray, np.ndarray]:
@@ -57,29 +58,45 @@ def test_ldlj_of_minimum_jerk_matches_the_closed_form() -> None:
     assert log_dimensionless_jerk(t, P_tremor) < expected - 1.0
 
 
-def _sim(lift_at: float = 2.0, height: float = 0.2, offset_mm: float = 3.0) -> Simulation:
-    t = np.arange(0, 5, 0.01)
-    n = len(t)
-    target = np.column_stack([0.4 + 0.0 * t, 0.1 + 0.0 * t, 0.3 + 0.0 * t])
-    z_lift = np.clip((t - lift_at) / 0.5, 0, 1) * height
-    target[:, 2] += z_lift
-    ee = target + np.array([offset_mm / 1000, 0, 0])
-    obj = ee - np.array([0.0, 0.0, 0.1])  # rigidly in the hand
-    obj[t < lift_at, :] = obj[np.searchsorted(t, lift_at)]
-    q = np.tile([0, 0, 0, 1.0], (n, 1))
-    return Simulation("sim", t, ee, q, target, q, obj, np.ones(n))
-
-
 def test_simulation_metrics_on_a_constructed_lift() -> None:
-    m = simulation_metrics(_sim())
+    """The constructed episode (tests/evaluate/_episode.py): lifted 0.2 m, tracked 3 mm off,
+    held from the record where the smoothstep rise passes 2 cm (3 s^2 - 2 s^3 = 0.1 at
+    s = 0.1958, t = 2.696 s: the record at 2.70 s) to the end (4.99 s)."""
+    sim = Simulation("sim", episode())
+    m = simulation_metrics(sim)
     assert m["lifted_height_m"] == pytest.approx(0.2, abs=1e-12)
     assert m["tracking_rms_mm"] == pytest.approx(3.0, rel=1e-9)
-    assert m["held_at_end"] == 1.0
-    # above 0.15 m from t = 2 + 0.5 * 0.75 = 2.375 s to the end (4.99 s), on a 10 ms grid
-    assert m["held_duration_s"] == pytest.approx(4.99 - 2.38, abs=0.011)
+    assert m["success"] == 1.0
+    assert m["held_duration_s"] == pytest.approx(4.99 - 2.70, abs=1e-9)
     assert m["slip_mm"] == pytest.approx(0.0, abs=1e-9)
-    dropped = _sim(height=0.1)
-    assert simulation_metrics(dropped)["held_at_end"] == 0.0
+    assert m["retargeted_lift_m"] == pytest.approx(0.2, abs=1e-12)
+    # success needs the bottle 5 cm clear of the table (LIFT_CLEAR): 4 cm fails, 6 cm passes
+    assert simulation_metrics(Simulation("low", episode(height=0.04)))["success"] == 0.0
+    assert simulation_metrics(Simulation("ok", episode(height=0.06)))["success"] == 1.0
+
+
+def test_fidelity_of_a_known_offset_path() -> None:
+    """The person's retargeted path 5 mm (3, 4, 0 mm) from the executed one everywhere, turned
+    by 0.03 rad about z; the person took half the executed durations: mean = max = 5 mm,
+    orientation 0.03 rad, duration ratio 2, for both segments."""
+    sim = Simulation("sim", episode(offset=0.0, human_offset=(0.003, 0.004, 0.0),
+                                    human_turn=0.03, human_durations=(1.0, 0.5)))
+    m = simulation_metrics(sim)
+    for seg in ("reach", "transport"):
+        assert m[f"fidelity_{seg}_mean_mm"] == pytest.approx(5.0, rel=1e-12)
+        assert m[f"fidelity_{seg}_max_mm"] == pytest.approx(5.0, rel=1e-12)
+        assert m[f"fidelity_{seg}_orientation_mean_deg"] == pytest.approx(np.degrees(0.03),
+                                                                          rel=1e-9)
+        assert m[f"fidelity_{seg}_duration_ratio"] == pytest.approx(2.0, rel=1e-15)
+    # an offset only during the transport's second half: the mean is half of it, the max all
+    ep = episode(offset=0.0)
+    late = (ep.phase == 2) & (ep.t >= 3.0)
+    ep.human_position = ep.human_position + np.where(late[:, None], [0.0, 0.0, 0.01], 0.0)
+    m = simulation_metrics(Simulation("late", ep))
+    n = np.count_nonzero(ep.phase == 2)
+    assert m["fidelity_transport_max_mm"] == pytest.approx(10.0, rel=1e-12)
+    assert m["fidelity_transport_mean_mm"] == pytest.approx(10.0 * late.sum() / n, rel=1e-12)
+    assert m["fidelity_reach_mean_mm"] == pytest.approx(0.0, abs=1e-12)
 
 
 def test_thresholds_give_pass_and_fail() -> None:
@@ -88,11 +105,12 @@ def test_thresholds_give_pass_and_fail() -> None:
     demo = Demonstration(t=t, position=P, orientation=Q)
     good = Reproduction("good", demo, t, P + 0.001, Q)
     bad = Reproduction("bad", demo, t, P + 0.01, Q)
-    ev = evaluate({"d": demo}, [good, bad], [_sim()], figures=False)
+    ev = evaluate({"d": demo}, [good, bad], [Simulation("sim", episode())], figures=False)
     verdict = {(m.item, m.name): m.passed for m in ev.metrics if m.passed is not None}
     assert verdict[("good", "reproduction.position_rmse_m")] is True
     assert verdict[("bad", "reproduction.position_rmse_m")] is False
-    assert verdict[("sim", "simulation.lifted_height_m")] is True
+    assert verdict[("sim", "simulation.success")] is True
+    assert verdict[("sim", "simulation.fidelity_transport_mean_mm")] is True
     assert {(m.item, m.name) for m in ev.failed} == {("bad", "reproduction.position_rmse_m"),
                                                      ("bad", "reproduction.goal_error_m")}
 

@@ -2,19 +2,13 @@
 
 from __future__ import annotations
 
-import numpy as np
-
 from imitate.stages.evaluate import Simulation, evaluate
 from imitate.stages.evaluate._items import simulation_metrics
+from tests.evaluate._episode import episode
 
 
 def _sim(name: str, logged: dict[str, float]) -> Simulation:
-    t = np.arange(0, 3, 0.01)
-    n = len(t)
-    target = np.column_stack([0.4 + 0 * t, 0.1 + 0 * t, 0.3 + np.clip(t - 1, 0, 1) * 0.2])
-    obj = target - [0.0, 0.0, 0.1]
-    q = np.tile([0, 0, 0, 1.0], (n, 1))
-    return Simulation(name, t, target, q, target, q, obj, np.ones(n), logged=logged)
+    return Simulation(name, episode(obstacle=logged))
 
 
 def test_obstacle_metrics_pass_without_contact_and_fail_with_one():

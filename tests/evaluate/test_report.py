@@ -119,15 +119,27 @@ def test_report_overview_contents_and_details(logs: list[Path], tmp_path: Path) 
     assert f"<div class='sub'>{len(logs)} logs: {n} ingest, {n} mirror, {n} fit</div>" in page
     assert f"median reproduction error ({n} DMPs)" in page
     assert len(checker.ids) == len(set(checker.ids))
-    assert checker.links and all(h[0] == "#" and h[1:] in checker.ids for h in checker.links)
+    inner = [h for h in checker.links if h.startswith("#")]
+    assert inner and all(h[1:] in checker.ids for h in inner)
+    # every other link is an input log, relative to the report's folder
+    logs_linked = [h for h in checker.links if not h.startswith("#")]
+    assert sorted({(tmp_path / "worst" / "report" / h).resolve() for h in logs_linked}) == \
+        sorted({p.resolve() for p in logs})
+    assert "imitate inspect LOG --foxglove" in page and "foxglove_fit.json" in page
     overview = page[page.index(">Reproductions</h2>"):]
     overview = overview[:overview.index("</table>")]
     assert overview.count("<tr>") == n + 1  # header + one row per fit
     assert overview.count("class='pass'>pass<") == n
     assert page.count("(largest position error)</") == 2  # its heading and its contents link
-    assert not [a for t, a in checker.tags if t == "details"]
+
+    def folded(c: _Checker) -> list[dict]:
+        return [a for t, a in c.tags if t == "details" and a.get("class") == "section"
+                and "open" not in a]
+
+    sections = [a for t, a in checker.tags if t == "details" and a.get("class") == "section"]
+    assert sections and not folded(checker)  # every section foldable, none folded
     _, checker_all = _page(logs, tmp_path / "all", {"details": "all"})
-    assert len([a for t, a in checker_all.tags if t == "details"]) == n - 1
+    assert len(folded(checker_all)) == n - 1
     assert len(checker_all.images) == len(checker.images) + 3 * (n - 1)
     with pytest.raises(InputError, match="details must be one of worst, all"):
         run_step("evaluate", logs, tmp_path / "bad" / "eval.mcap", {"details": "some"})
@@ -156,19 +168,24 @@ def test_bad_input_exit_2_and_no_output(tmp_path: Path) -> None:
 
 def test_paths_do_not_change_the_output(logs: list[Path], tmp_path: Path,
                                         monkeypatch: pytest.MonkeyPatch) -> None:
-    """Where the inputs and the report are named from changes no byte of the log or report."""
+    """Where the inputs and the report are named from (absolute or relative paths, another
+    working folder) changes no byte of the log; the report too is the same, as long as it
+    stands where it stood to the logs (its links are relative to it)."""
+    folder = logs[0].parent
     run_step("evaluate", logs, tmp_path / "a" / "eval.mcap",
-             {"report": str((tmp_path / "elsewhere").resolve())})
-    monkeypatch.chdir(logs[0].parent)
+             {"report": str((folder.parent / "rep_a").resolve())})
+    monkeypatch.chdir(folder)
     rel = [Path(p.name) for p in logs]
     (tmp_path / "b").mkdir()
     run_step("evaluate", rel, tmp_path / "b" / "eval.mcap", {"report": "../rep_b"})
     a, b = tmp_path / "a" / "eval.mcap", tmp_path / "b" / "eval.mcap"
     assert a.read_bytes() == b.read_bytes()
-    assert (tmp_path / "elsewhere" / "report.html").read_bytes() == \
-        (logs[0].parent.parent / "rep_b" / "report.html").read_bytes()
-    prov = LogReader(tmp_path / "a" / "eval.mcap").provenance
-    assert "report" not in prov.params
+    assert (folder.parent / "rep_a" / "report.html").read_bytes() == \
+        (folder.parent / "rep_b" / "report.html").read_bytes()
+    run_step("evaluate", rel, tmp_path / "c" / "eval.mcap", {"report": str(tmp_path / "rep_c")})
+    assert (tmp_path / "c" / "eval.mcap").read_bytes() == a.read_bytes()
+    page = (tmp_path / "rep_c" / "report.html").read_text(encoding="utf-8")
+    assert str(tmp_path) not in page and str(folder) not in page  # relative links only
 
 
 def test_report_folder_that_is_a_file_leaves_nothing(logs: list[Path], tmp_path: Path) -> None:

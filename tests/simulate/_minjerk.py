@@ -39,3 +39,10 @@ def _merge(given, default):
         return default
     p, q = given
     return (default[0] if p is None else p, default[1] if q is None else q)
+
+
+def lift(height: float = 0.2, duration: float = 1.0, back: float = 0.0) -> MinimumJerk:
+    """A demonstrated transport: minimum jerk straight up by ``height`` (and ``back`` towards
+    the body, -x), the orientation kept."""
+    return MinimumJerk(duration, goal=(np.array([-back, 0.0, height]),
+                                       np.array([0.0, 0.0, 0.0, 1.0])))

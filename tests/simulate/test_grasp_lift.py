@@ -1,4 +1,9 @@
-"""Grasp and lift the bottle from Cartesian primitives under computed-torque control."""
+"""Grasp and lift the bottle from Cartesian primitives under computed-torque control.
+
+The "person" is a minimum-jerk reach and a minimum-jerk transport straight up by 0.2 m, so the
+retargeted transport (the default) and the scripted lift (``transport="lift"``, 0.2 m) ask for
+the same motion, and the lift is 0.2 m either way.
+"""
 
 from __future__ import annotations
 
@@ -7,9 +12,9 @@ import pytest
 
 from imitate.stages.errors import InputError
 from imitate.stages.simulate import MAX_VELOCITY, SimulateParams, simulate
-from tests.simulate._minjerk import MinimumJerk
+from tests.simulate._minjerk import MinimumJerk, lift
 
-PRIMS = {"reach": MinimumJerk(1.0), "transport": MinimumJerk(1.0)}
+PRIMS = {"reach": MinimumJerk(1.0), "transport": lift(0.2)}
 
 
 @pytest.fixture(scope="module")
@@ -48,8 +53,11 @@ def test_record_is_100_hz_and_consistent(torque_run):
         assert a.shape == (n, 9)
     assert r.ee_orientation.shape == (n, 4) and r.bottle_orientation.shape == (n, 4)
     np.testing.assert_allclose(np.linalg.norm(r.ee_orientation, axis=1), 1.0, atol=1e-9)
-    # the ee target ends at the raised grasp pose
-    np.testing.assert_allclose(r.target_position[-1], r.info["lift_position"], atol=1e-3)
+    # the ee target ends where the transport ends: the grasp pose raised by the person's lift
+    np.testing.assert_allclose(r.target_position[-1], r.info["transport_goal_position"],
+                               atol=1e-3)
+    np.testing.assert_allclose(np.subtract(r.info["transport_goal_position"],
+                                           r.info["grasp_position"]), [0, 0, 0.2], atol=1e-12)
     assert np.all(np.abs(r.qd_ref) <= MAX_VELOCITY)
 
 

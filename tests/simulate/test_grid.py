@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from imitate.stages.simulate import run_grid
-from tests.simulate._minjerk import MinimumJerk
+from tests.simulate._minjerk import MinimumJerk, lift
 
 
 def test_grid_counts_successes_and_refusals():
@@ -11,7 +11,7 @@ def test_grid_counts_successes_and_refusals():
 
     def primitives_for(xy):
         asked.append(xy)
-        return {"reach": MinimumJerk(1.0), "transport": MinimumJerk(1.0)}
+        return {"reach": MinimumJerk(1.0), "transport": lift(0.2)}
 
     g = run_grid(primitives_for, [0.62, 0.92], [0.05])
     assert asked == [(0.62, 0.05), (0.92, 0.05)]

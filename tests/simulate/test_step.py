@@ -50,7 +50,8 @@ def test_topics_and_types(runs):
         "/sim/tracking_error_angle": scalar,
         "/sim/joint_trajectory": "trajectory_msgs/msg/JointTrajectory",
         "/sim/metrics": "diagnostic_msgs/msg/DiagnosticArray",
-        "/sim/robot/markers": markers, "/sim/path": markers,
+        "/sim/robot/markers": markers, "/sim/path": markers, "/sim/human/path": markers,
+        "/sim/human/pose": "geometry_msgs/msg/PoseStamped",
         "/tf": "tf2_msgs/msg/TFMessage", "/tf_static": "tf2_msgs/msg/TFMessage",
     }
     assert {t: i.msgtype for t, i in r.topics.items()} == expected
@@ -66,7 +67,8 @@ def test_topics_and_types(runs):
     (traj,) = [m.msg for m in r.messages("/sim/joint_trajectory")]
     assert len(traj.points) == len(js.t_ns) and list(traj.joint_names) == js.names[:6]
     # once, latched at the start: the scene's geometry, the DMP's path and the summary
-    for topic in ("/sim/robot/markers", "/sim/path", "/sim/metrics", "/tf_static"):
+    for topic in ("/sim/robot/markers", "/sim/path", "/sim/human/path", "/sim/metrics",
+                  "/tf_static"):
         assert [m.log_time_ns for m in r.messages(topic)] == [LOG_EPOCH_NS], topic
     assert r.topics["/tf"].count == len(js.t_ns)
     (diag,) = [m.msg for m in r.messages("/sim/metrics")]
@@ -147,3 +149,21 @@ def test_replay_render_draws_logged_states(runs, tmp_path):
     duration = (t_ns[-1] - t_ns[0]) / 1e9
     with Image.open(gif) as im:
         assert im.n_frames == int(np.floor(duration)) + 1  # one logged state per second
+
+
+def test_sim_and_eval_metrics_agree_to_the_last_digit(runs, tmp_path):
+    """One definition per metric: evaluate recomputes every metric from the log
+    (``episode_metrics`` of the episode read back) and gets the simulation's own numbers, as
+    the same strings (repr of the float), for every metric /sim/metrics holds."""
+    from imitate.pipeline.steps import run_step
+
+    (sim,) = [m.msg for m in LogReader(runs / "sim.mcap").messages("/sim/metrics")]
+    metrics = LogReader(runs / "sim.mcap").provenance.info["simulate"]["metrics"]
+    logged = {kv.key: kv.value for kv in sim.status[0].values if kv.key in metrics}
+    assert {"held_duration_s", "slip_mm", "fidelity_transport_mean_mm",
+            "fidelity_reach_orientation_mean_deg", "retargeted_lift_m"} <= set(logged)
+    run_step("evaluate", [runs / "sim.mcap"], tmp_path / "eval.mcap", {"figures": False})
+    (ev,) = [m.msg for m in LogReader(tmp_path / "eval.mcap").messages("/eval/metrics")]
+    (status,) = [s for s in ev.status if s.name.startswith("simulate:")]
+    evaluated = {kv.key.removeprefix("simulation."): kv.value for kv in status.values}
+    assert evaluated == logged

@@ -154,9 +154,11 @@ def test_kinematics_are_human_like(synth_dir):
         peak = int(np.argmax(ap))
         assert 0.55 <= (peak - a) / (b - a) <= 0.75
         assert ap[seg["hold"][0]] < ap[peak] - 0.02
-        # the bottle rises with the hand during the lift and stays up
+        # the bottle rises with the hand during the lift, by the demonstration's lift, and
+        # stays up
         z = tr.bottle_z.to_numpy()
-        assert z[: seg["lift"][0]].max() == 0 and z[-1] > 0.1
+        assert z[: seg["lift"][0]].max() == 0 and z[-1] == pytest.approx(f.lift[2], abs=1e-6)
+        assert 0.05 < z[-1] < 0.3
         # speeds of a calm human reach: peak 0.3-1 m/s
         assert 0.3 < v.max() < 1.0
         # durations that keep the demo fast
@@ -244,3 +246,23 @@ def test_cli(tmp_path):
     assert sorted(p.name for p in (tmp_path / "out").iterdir())[0] == "synth_manifest.json"
     bad = CliRunner().invoke(cli, ["synth", str(tmp_path / "o2"), "--positions", "1,2,3"])
     assert bad.exit_code != 0 and "X,Y" in str(bad.exception)
+
+
+def test_some_people_lift_less_and_some_more(synth_dir):
+    """The bundled positions 3 and 5 are lifted by 8 and 26 cm (with either arm), every other
+    one by 12-17 cm (drawn); the manifest says so, and a position's lift must be plausible."""
+    d, files = synth_dir
+    manifest = json.loads((d / "synth_manifest.json").read_text())
+    lifts = {m["name"]: m["lift_m"][2] for m in manifest["demos"]}
+    assert lifts == {f.name: f.lift[2] for f in files}
+    for arm in ("right", "left"):
+        assert lifts[f"synth_{arm}_03"] == 0.08 and lifts[f"synth_{arm}_05"] == 0.26
+        others = [lifts[f"synth_{arm}_0{i}"] for i in (1, 2, 4)]
+        assert all(0.12 <= v <= 0.17 for v in others)
+    from imitate.stages.errors import InputError
+    from imitate.stages.synth import synthesize
+
+    with pytest.raises(InputError, match=r"lift 0\.6 m"):
+        synthesize(positions=[(0.2, 0.3, 0.6)])
+    with pytest.raises(InputError, match="X,Y or X,Y,LIFT"):
+        synthesize(positions=[(0.2,)])
