@@ -117,9 +117,12 @@ def test_every_marker_is_in_a_frame_of_its_logs_tree(chain, log: str) -> None:
     _, tree = _tree(chain[log])
     frames = set(tree.frames)
     seen = 0
-    for topic in MARKER_TOPICS:
-        if topic not in reader.topics:
-            continue
+    arrays = [t for t, i in reader.topics.items()
+              if i.msgtype == "visualization_msgs/msg/MarkerArray"]
+    assert set(arrays) >= {t for t in MARKER_TOPICS if t in reader.topics}
+    if log == "sim":
+        assert "/sim/human/path" in arrays  # the person's retargeted path too
+    for topic in arrays:
         for m in reader.messages(topic):
             for mk in m.msg.markers:
                 assert mk.header.frame_id in frames, (topic, mk.ns, mk.header.frame_id)
