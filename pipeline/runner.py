@@ -12,11 +12,12 @@ every node is the same :func:`pipeline.steps.run_step` call.
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
 import multiprocessing
 import os
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -119,9 +120,14 @@ class _DaskExecutor(_Executor):
         self.pool = None
         self.cluster = None
         if scheduler is None:
-            self.cluster = LocalCluster(n_workers=self.jobs, threads_per_worker=1,
-                                        processes=True, dashboard_address=None,
-                                        host="127.0.0.1")
+            # our own cluster's workers report through their futures; what they log on their
+            # own (a heartbeat that races the shutdown after a failed stage prints a
+            # traceback) is noise on the one-line error contract: their logging is quieted
+            # (the workers inherit the environment when they are spawned, here)
+            with _quiet_workers():
+                self.cluster = LocalCluster(n_workers=self.jobs, threads_per_worker=1,
+                                            processes=True, dashboard_address=None,
+                                            host="127.0.0.1")
             self.client = Client(self.cluster)
         else:
             try:
@@ -146,9 +152,32 @@ class _DaskExecutor(_Executor):
         return set(done)
 
     def close(self) -> None:
-        self.client.close()
-        if self.cluster is not None:
-            self.cluster.close()
+        import logging
+
+        log = logging.getLogger("distributed")
+        level = log.level
+        log.setLevel(logging.CRITICAL)  # the teardown's connection errors are not the user's
+        try:
+            self.client.close()
+            if self.cluster is not None:
+                self.cluster.close()
+        finally:
+            log.setLevel(level)
+
+
+@contextlib.contextmanager
+def _quiet_workers() -> Iterator[None]:
+    """Spawn worker processes with distributed's logging at CRITICAL (restored after)."""
+    key = "DASK_DISTRIBUTED__LOGGING__DISTRIBUTED"
+    old = os.environ.get(key)
+    os.environ[key] = "critical"
+    try:
+        yield
+    finally:
+        if old is None:
+            os.environ.pop(key, None)
+        else:
+            os.environ[key] = old
 
 
 class _Progress:
