@@ -44,8 +44,7 @@ def finite(table: Table) -> dict[str, dict[str, float]]:
 
 def best_learned(table: Table) -> str | None:
     """The learned method with the smallest mean path error (None when none has one)."""
-    have = [m for m in LEARNED if m in table and table[m]["path_error_m"] == table[m]
-            ["path_error_m"]]
+    have = [m for m in LEARNED if m in table and np.isfinite(table[m]["path_error_m"])]
     return min(have, key=lambda m: table[m]["path_error_m"]) if have else None
 
 

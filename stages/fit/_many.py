@@ -19,6 +19,7 @@ around its mean, not a fitting error.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 from typing import Any
 
@@ -129,8 +130,6 @@ def fit_family(parts: Sequence[Demonstration], groups: list[str], kw: dict[str, 
             out.append(("joints", names, DMP(len(names), method=p.method, **kw).fit_many(
                 ts, [q.joints for q in parts])))
     except ValueError as exc:
-        from imitate.stages.fit._promp import error_source
-
         raise InputError(error_source(exc, parts), f"segment {label!r}: {exc}") from None
     return out
 
@@ -168,3 +167,11 @@ def family_errors(group: str, tt: np.ndarray, arrays: dict[str, np.ndarray],
         out[key] = float(np.mean(vals))
         out[f"{key}_max"] = float(np.max(vals))
     return out
+
+
+def error_source(exc: ValueError, parts: Sequence[Demonstration]) -> str | None:
+    """The demonstration an error names by index (``ts[k]``, ``Qs[k]``, ``demonstration k``)."""
+    m = re.search(r"(?:\b(?:ts|Ps|Qs|Ys)\[|demonstration )(\d+)", str(exc))
+    if m and int(m.group(1)) < len(parts):
+        return parts[int(m.group(1))].source or None
+    return None

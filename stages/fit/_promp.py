@@ -84,7 +84,7 @@ def fit_segment(parts: Sequence[Demonstration], groups: list[str], p: FitParams
             out.append(("joints", names, ProMP(len(names), nb).fit(
                 ts, [q.joints for q in parts])))
     except ValueError as exc:
-        raise InputError(error_source(exc, parts), f"segment {label!r}: {exc}") from None
+        raise InputError(_many.error_source(exc, parts), f"segment {label!r}: {exc}") from None
     return out
 
 
@@ -93,16 +93,6 @@ def basis_count(parts: Sequence[Demonstration], p: FitParams) -> int:
     samples than basis functions does not determine its weights): what the ProMP uses, and
     the message and the info record."""
     return max(2, min(p.n_basis, min(q.n_samples for q in parts)))
-
-
-def error_source(exc: ValueError, parts: Sequence[Demonstration]) -> str | None:
-    """The demonstration an error names by index (``ts[k]``, ``Qs[k]``, ``demonstration k``)."""
-    import re
-
-    m = re.search(r"(?:\b(?:ts|Ps|Qs|Ys)\[|demonstration )(\d+)", str(exc))
-    if m and int(m.group(1)) < len(parts):
-        return parts[int(m.group(1))].source or None
-    return None
 
 
 def mean_arrays(group: str, model: Any, dt: float) -> tuple[np.ndarray, dict[str, np.ndarray]]:

@@ -81,15 +81,11 @@ def gamma_floor(X: np.ndarray, inv_scale: np.ndarray, error: Callable[[int, int]
     D = ((Z[:, None] - Z[None]) ** 2).sum(axis=2)
     np.fill_diagonal(D, np.inf)
     order = np.argsort(D, axis=1, kind="stable")[:, :P]
-    deltas, gammas = [], []
-    for p in range(P):
-        js = order[:, p]
-        E = np.array([error(i, int(j)) for i, j in enumerate(js)])
-        deltas.append(D[np.arange(n), js].mean())
-        gammas.append((E**2).mean(axis=0) / 2.0)
-        if p == 0:
-            first = E
-    d, g = np.array(deltas), np.array(gammas)  # (P,), (P, k)
+    errors = [np.array([error(i, int(j)) for i, j in enumerate(order[:, p])])
+              for p in range(P)]  # (n, k) per neighbour rank
+    d = np.array([D[np.arange(n), order[:, p]].mean() for p in range(P)])  # (P,)
+    g = np.array([(E**2).mean(axis=0) / 2.0 for E in errors])  # (P, k)
+    first = errors[0]
     if P == 1 or np.ptp(d) <= 1e-12 * max(d.max(), 1.0):
         A = g.min(axis=0)  # no slope to fit: the closest pairs bound the noise from above
     else:

@@ -142,17 +142,9 @@ class GPR:
         Xq = np.atleast_2d(np.asarray(Xq, float))
         if self.gp_ is None:
             return np.zeros((Xq.shape[0], self.n_outputs_))
-        Z = self._inputs(Xq)
-        k = self.gp_.kernel_
-        # the white term is the observation noise, not uncertainty about the mean
-        var = np.clip(k.diag(Z) - k.k2.noise_level - _explained(self.gp_, Z), 0.0, None)
+        _, sd = self.gp_.predict(self._inputs(Xq), return_std=True)
+        # scikit-learn's spread includes the white term, the observation noise: the mean's
+        # uncertainty is what remains without it
+        var = np.asarray(sd, float).reshape(Xq.shape[0], -1)[:, 0] ** 2
+        var = np.clip(var - self.gp_.kernel_.k2.noise_level, 0.0, None)
         return np.sqrt(var)[:, None] * self.y_spread_[None]
-
-
-def _explained(gp: object, Z: np.ndarray) -> np.ndarray:
-    """k*^T (K + s_n^2 I)^-1 k* per query (the variance the data explain)."""
-    from scipy.linalg import cho_solve
-
-    Ks = gp.kernel_(Z, gp.X_train_)  # type: ignore[attr-defined]
-    v = cho_solve((gp.L_, True), Ks.T)  # type: ignore[attr-defined]
-    return np.einsum("ij,ji->i", Ks, v)

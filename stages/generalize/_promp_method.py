@@ -38,18 +38,13 @@ JITTER = 1e-10
 
 
 def _trajectories(params: list[dict[str, Any]], dt: float) -> list[tuple]:
+    """Each library DMP's reproduction: (t, P, Q) of a pose, (t, Y, None) with every
+    dimension of a position DMP (``_rollout.rollout`` keeps only the first three)."""
+    from imitate.dmp import DMP
     from imitate.stages.generalize._rollout import rollout
 
-    out = []
-    for p in params:
-        if p.get("kind") == "cartesian":
-            out.append(rollout(p, dt))
-        else:
-            from imitate.dmp import DMP
-
-            t, Y = DMP.from_params(p).rollout(dt=dt)
-            out.append((t, Y, None))
-    return out
+    return [rollout(p, dt) if p.get("kind") == "cartesian"
+            else (*DMP.from_params(p).rollout(dt=dt), None) for p in params]
 
 
 def _condition(mu: np.ndarray, S: np.ndarray, d: int, xq: np.ndarray, noise: float

@@ -56,13 +56,16 @@ def test_deterministic_and_through_the_predictor() -> None:
 
 
 def test_spread_is_the_posterior_of_the_mean() -> None:
-    """predict_std is scikit-learn's predictive standard deviation without the white-noise
-    term: sqrt(std^2 - s_n^2), times the column's spread."""
+    """predict_std is the GP posterior's standard deviation of the mean, without the white
+    noise (Rasmussen & Williams eq. 2.26): k(x, x) - s_n^2 - k*^T (K + s_n^2 I)^-1 k*, with
+    K + s_n^2 I the fitted kernel on the training inputs; times the column's spread."""
     X, P = _data(25, 0.05)
     g = GPR(np.ones(2)).fit(X, P[:, :1])
     Xq = np.array([[0.1, -0.2], [2.0, 2.0]])
-    _, std = g.gp_.predict(g._inputs(Xq), return_std=True)
-    noise = g.gp_.kernel_.k2.noise_level
-    expect = np.sqrt(np.asarray(std).reshape(-1) ** 2 - noise) * P[:, 0].std()
-    np.testing.assert_allclose(g.predict_std(Xq)[:, 0], expect, rtol=1e-9)
-
+    k, Z, Zq = g.gp_.kernel_, g.gp_.X_train_, g._inputs(Xq)
+    noise = k.k2.noise_level
+    K = k(Z) + 1e-10 * np.eye(len(Z))        # the white term is on its diagonal
+    Ks = k(Zq, Z)                             # no white term between different inputs
+    var = k.diag(Zq) - noise - np.einsum("ij,ji->i", Ks, np.linalg.solve(K, Ks.T))
+    np.testing.assert_allclose(g.predict_std(Xq)[:, 0], np.sqrt(var) * P[:, 0].std(),
+                               rtol=1e-6)
